@@ -1,0 +1,1 @@
+"""Shipped aircraft installation files (installed as ``dropsim.aircraft``)."""

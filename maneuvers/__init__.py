@@ -1,0 +1,1 @@
+"""Shipped maneuvers: JSBSim scripts (*.xml) and idealised profiles (*.toml)."""

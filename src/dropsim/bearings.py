@@ -1,0 +1,162 @@
+"""Touchdown bearings: geometry, ring masses, contact stiffness and Hunt-Crossley damping.
+
+Contact law (paper Eq. 3-5, DESIGN.md): delta = |q_journal - q_inner| - c,
+Fn = Kc delta^n (1 + 1.5 lambda delta'), clamped at 0 (no adhesion);
+Ft = -mu Fn tanh(v_t / v_tol). The numeric force and tangent live in ``_kernels``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from .errors import ConfigError
+from .params import BearingParams, Params
+
+#: Palmgren's line contact, delta = 3.84e-5 Q^0.9 / l^0.8 (delta, l in mm; Q in N).
+PALMGREN_COEFF = 3.84e-5
+PALMGREN_EXPONENT = 10.0 / 9.0
+
+
+def palmgren_stiffness(width_m: float) -> float:
+    """Kc in N/m^(10/9) of a line contact of length ``width_m`` (Palmgren, DESIGN.md):
+    Q = (delta_mm l_mm^0.8 / 3.84e-5)^(1/0.9)."""
+    l_mm = width_m * 1e3
+    k_mm = (l_mm**0.8 / PALMGREN_COEFF) ** (1.0 / 0.9)  # N / mm^(10/9)
+    return k_mm * 1e3 ** (1.0 / 0.9)
+
+
+def restitution_of(chi: float, exponent: float) -> float:
+    """Coefficient of restitution of a free Hunt-Crossley impact, as a function of the
+    dimensionless damping chi = 1.5 lambda v_impact. With delta = delta* s, t = T tau,
+    delta*/T = v and m delta*/T^2 = Kc delta*^n the impact obeys s'' = -s^n (1 + chi s'),
+    s(0) = 0, s'(0) = 1, independent of mass, stiffness and speed; e = -s'(exit)."""
+
+    def rhs(_t: float, y: np.ndarray) -> list[float]:
+        s, v = y
+        f = max(s, 0.0) ** exponent * (1.0 + chi * v)
+        return [v, -max(f, 0.0)]
+
+    def exit_event(_t: float, y: np.ndarray) -> float:
+        return y[0]
+
+    exit_event.terminal = True
+    exit_event.direction = -1
+    sol = solve_ivp(
+        rhs,
+        (0.0, 50.0),
+        [1e-12, 1.0],
+        events=exit_event,
+        rtol=1e-11,
+        atol=1e-13,
+        method="DOP853",
+    )
+    if not sol.t_events[0].size:
+        return 0.0
+    return float(-sol.y_events[0][0][1])
+
+
+@lru_cache(maxsize=64)
+def hunt_crossley_lambda(restitution: float, impact_velocity: float, exponent: float) -> float:
+    """lambda (s/m) giving ``restitution`` for a free impact at ``impact_velocity``, found
+    numerically: the closed form lambda = (1 - e)/v (Hunt & Crossley 1975) holds only as
+    e -> 1 (at e = 0.7 it gives e = 0.77, a rebound 10 % too fast)."""
+    if restitution >= 1.0:
+        return 0.0
+    chi = brentq(lambda c: restitution_of(c, exponent) - restitution, 1e-9, 50.0, xtol=1e-12)
+    return chi / (1.5 * impact_velocity)
+
+
+@dataclass(frozen=True)
+class BearingModel:
+    """One touchdown bearing, SI. ``node`` is the rotor node it surrounds."""
+
+    name: str
+    node: int
+    x: float
+    clearance: float
+    journal_radius: float
+    ring_radius: float
+    m_inner: float
+    m_outer: float
+    J_inner: float
+    Kc: float
+    exponent: float
+    lam: float
+    mu: float
+    v_tol: float
+    T_drag: float
+    w_drag: float
+    c_drag: float
+
+
+def ring_split(
+    b: BearingParams, fraction: float, steel_density: float
+) -> tuple[float, float, float]:
+    """Inner-node mass, outer-node mass (kg) and inner-ring polar inertia (kg m^2).
+
+    Each ring takes ``fraction`` of the radial section (D - d)/2 at ``steel_density``; the
+    rest of Table 2's mass (rolling elements, cage) goes half to each node. If the two rings
+    alone would outweigh Table 2's mass they are scaled down to it.
+    """
+    d = b.inner_diameter_mm * 1e-3
+    D = b.outer_diameter_mm * 1e-3
+    w = b.width_mm * 1e-3
+    t = fraction * (D - d) / 2.0
+    d_in_out = d + 2 * t
+    m_in_ring = steel_density * math.pi / 4 * (d_in_out**2 - d**2) * w
+    m_out_ring = steel_density * math.pi / 4 * (D**2 - (D - 2 * t) ** 2) * w
+    rest = b.mass_kg - m_in_ring - m_out_ring
+    if rest < 0:
+        scale = b.mass_kg / (m_in_ring + m_out_ring)
+        m_in_ring *= scale
+        m_out_ring *= scale
+        rest = 0.0
+    J = m_in_ring * ((d / 2) ** 2 + (d_in_out / 2) ** 2) / 2.0
+    return m_in_ring + rest / 2.0, m_out_ring + rest / 2.0, J
+
+
+def build_bearings(params: Params, node_x: np.ndarray) -> tuple[BearingModel, ...]:
+    c = params.contact
+    if c.stiffness_N_m_n > 0:
+        kc_fixed = c.stiffness_N_m_n
+    else:
+        kc_fixed = 0.0
+        if abs(c.exponent - PALMGREN_EXPONENT) > 1e-9:
+            raise ConfigError(
+                f"{params.source}: contact.exponent = {c.exponent!r}: Palmgren's Kc needs "
+                "n = 10/9; set contact.stiffness_N_m_n for another exponent"
+            )
+    lam = hunt_crossley_lambda(c.restitution, c.restitution_velocity_m_s, c.exponent)
+    out = []
+    for b in params.bearings:
+        m_in, m_out, J = ring_split(
+            b, params.support.ring_section_fraction, params.rotor.density_kg_m3
+        )
+        out.append(
+            BearingModel(
+                name=b.name,
+                node=b.node,
+                x=float(node_x[b.node]),
+                clearance=b.clearance_mm * 1e-3,
+                journal_radius=b.shaft_diameter_mm * 0.5e-3,
+                ring_radius=b.inner_diameter_mm * 0.5e-3,
+                m_inner=m_in,
+                m_outer=m_out,
+                J_inner=J,
+                Kc=kc_fixed or palmgren_stiffness(b.width_mm * 1e-3),
+                exponent=c.exponent,
+                lam=lam,
+                mu=c.friction_coefficient,
+                v_tol=c.slip_tolerance_m_s,
+                T_drag=c.drag_torque_N_m,
+                w_drag=c.drag_torque_speed_rad_s,
+                c_drag=c.drag_viscous_N_m_s,
+            )
+        )
+    return tuple(out)

@@ -1,0 +1,247 @@
+"""The ``drop-sim`` command line (the only module that imports typer). Thin: it parses,
+calls the library, prints. Every DropSimError becomes one line on stderr and its exit code."""
+
+from __future__ import annotations
+
+import datetime as _dt
+import json
+import sys
+from pathlib import Path
+from typing import Annotated
+
+import typer
+
+from .errors import ConfigError, DropSimError
+
+app = typer.Typer(
+    add_completion=False,
+    no_args_is_help=True,
+    help="Rotor drop on touchdown bearings of an AMB aero-engine rotor under flight maneuvers.",
+    pretty_exceptions_enable=False,
+)
+
+ParamsOpt = Annotated[
+    Path | None, typer.Option("--params", help="TOML file overriding any packaged parameter.")
+]
+OutOpt = Annotated[Path | None, typer.Option("--out", help="Run folder to write (atomic).")]
+
+
+def _console():
+    from rich.console import Console
+
+    return Console(stderr=True)
+
+
+def _progress(label: str):
+    """A rich progress bar; returns (context manager, callback(done, total))."""
+    from rich.progress import BarColumn, Progress, TextColumn, TimeRemainingColumn
+
+    prog = Progress(
+        TextColumn(f"[bold]{label}"),
+        BarColumn(),
+        TextColumn("{task.percentage:>5.1f} %"),
+        TimeRemainingColumn(),
+        console=_console(),
+        transient=False,
+    )
+    task = prog.add_task(label, total=1.0)
+
+    def cb(done: int, total: int) -> None:
+        prog.update(task, completed=done / total)
+
+    return prog, cb
+
+
+def _default_out(kind: str) -> Path:
+    stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
+    return Path("runs") / f"{kind}-{stamp}"
+
+
+def _load(params: Path | None, overrides: dict):
+    from .params import load_params
+
+    return load_params(params, overrides)
+
+
+def print_summary(summ: dict, out: Path) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    t = Table(title=f"drop summary — {summ.get('profile', '')}")
+    for col in (
+        "bearing",
+        "peak Fn (N)",
+        "at t (s)",
+        "max penetration (µm)",
+        "peak Ft (N)",
+        "first contact (s)",
+        "contact fraction",
+        "final ring speed (rad/s)",
+        "dominant regime",
+    ):
+        t.add_column(col)
+    for b in summ["bearings"]:
+        fc = b["first_contact_s"]
+        t.add_row(
+            b["name"],
+            f"{b['peak_normal_force_N']:.0f}",
+            f"{b['peak_normal_force_time_s']:.4f}",
+            f"{b['max_penetration_m'] * 1e6:.2f}",
+            f"{b['peak_friction_force_N']:.0f}",
+            "none" if fc is None else f"{fc:.4f}",
+            f"{b['contact_fraction']:.3f}",
+            f"{b['final_ring_speed_rad_s']:.0f}",
+            str(b["dominant_regime"]),
+        )
+    con = Console()
+    con.print(t)
+    reac = ", ".join(
+        f"{r['name']}: y {r['y_N']:.1f} N, z {r['z_N']:.1f} N" for r in summ["static_reactions_N"]
+    )
+    s = summ["solver"]
+    con.print(f"rotor mass {summ['rotor_mass_kg']:.3f} kg; static reactions {reac}")
+    con.print(
+        f"solver: {s['n_steps']} steps of {s['dt_s']:.1e} s, "
+        f"{s['newton_iterations_per_step']:.2f} Newton iterations/step, "
+        f"{s['substep_retries']} sub-step retries, {s['wall_s']:.2f} s wall"
+    )
+    con.print(f"run folder: {out}")
+
+
+@app.command()
+def drop(
+    params: ParamsOpt = None,
+    speed_rpm: Annotated[float | None, typer.Option(help="Rotor speed, r/min.")] = None,
+    mu: Annotated[float | None, typer.Option(help="Friction coefficient, -.")] = None,
+    duration: Annotated[float | None, typer.Option(help="Simulated time after release, s.")] = None,
+    dt: Annotated[float | None, typer.Option(help="Time step, s.")] = None,
+    nz: Annotated[float | None, typer.Option(help="Load factor n (fixed base), -.")] = None,
+    out: OutOpt = None,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing run folder.")] = False,
+    figures: Annotated[bool, typer.Option(help="Write PNG figures.")] = True,
+) -> None:
+    """Drop the rotor onto its touchdown bearings (AMB failure at t = 0) and write a run folder."""
+    from .results import write_run
+    from .solver import simulate
+
+    p = _load(
+        params,
+        {
+            "rotor.speed_rpm": speed_rpm,
+            "contact.friction_coefficient": mu,
+            "solver.duration_s": duration,
+            "solver.dt_s": dt,
+            "load.load_factor": nz,
+        },
+    )
+    out = out or _default_out("drop")
+    if out.exists() and not overwrite:
+        raise DropSimError(f"{out}: run folder exists (use --overwrite to replace it)")
+    prog, cb = _progress("drop")
+    with prog:
+        result = simulate(p, progress=cb)
+    folder, summ = write_run(result, out, figures=figures, overwrite=overwrite)
+    print_summary(summ, folder)
+
+
+@app.command()
+def modes(
+    params: ParamsOpt = None,
+    support_stiffness: Annotated[
+        float | None,
+        typer.Option(help="Isotropic support stiffness at both TDB nodes, N/m (none: free-free)."),
+    ] = None,
+    speeds_rpm: Annotated[
+        str, typer.Option(help="Comma-separated speeds, r/min.")
+    ] = "0,18000,30000",
+    n_modes: Annotated[int, typer.Option(help="Modes to list per speed.")] = 8,
+    json_file: Annotated[
+        Path | None, typer.Option("--json", help="Write the modes as JSON.")
+    ] = None,
+    campbell_png: Annotated[Path, typer.Option("--campbell", help="Campbell diagram PNG.")] = Path(
+        "campbell.png"
+    ),
+) -> None:
+    """Natural frequencies with whirl direction, Campbell diagram and 1X critical speeds."""
+    import numpy as np
+
+    from .modes import campbell, critical_speeds_1x
+    from .plots import campbell_figure
+    from .rotor import build_rotor
+
+    try:
+        speeds = [float(s) for s in speeds_rpm.split(",") if s.strip()]
+    except ValueError:
+        raise ConfigError(
+            f"--speeds-rpm = {speeds_rpm!r}: expected numbers separated by commas"
+        ) from None
+    if not speeds or any(s < 0 for s in speeds):
+        raise ConfigError(f"--speeds-rpm = {speeds_rpm!r}: needs speeds >= 0")
+    if support_stiffness is not None and support_stiffness <= 0:
+        raise ConfigError(f"--support-stiffness = {support_stiffness!r}: must be > 0 N/m")
+    p = _load(params, {})
+    rotor = build_rotor(p)
+    nodes = tuple(b.node for b in p.bearings)
+    sets = campbell(rotor, speeds, nodes, support_stiffness, n_modes)
+    top = max(max(speeds), p.rotor.speed_rpm) * 1.2 or 30000.0
+    crit = critical_speeds_1x(rotor, nodes, support_stiffness, max_rpm=10 * top)
+    dense = campbell(rotor, list(np.linspace(0.0, top, 41)), nodes, support_stiffness, n_modes)
+    campbell_figure(np.linspace(0.0, top, 41), dense, crit, campbell_png)
+    sup = "free-free" if not support_stiffness else f"{support_stiffness:.3g} N/m at the TDB nodes"
+    typer.echo(f"Rotor modes ({sup}), rigid-body zeros left out:")
+    for m in sets:
+        fl = ", ".join(
+            f"{f:.1f} Hz {w[0].upper()}" for f, w in zip(m.frequencies_hz, m.whirl, strict=True)
+        )
+        typer.echo(f"  {m.speed_rpm:>8.0f} r/min: {fl}")
+    typer.echo("  (F forward, B backward whirl)")
+    typer.echo(
+        "1X critical speeds (forward): " + ", ".join(f"{c:.0f} r/min" for c in crit["forward"])
+    )
+    typer.echo(
+        "1X critical speeds (backward): " + ", ".join(f"{c:.0f} r/min" for c in crit["backward"])
+    )
+    typer.echo(f"Campbell diagram: {campbell_png}")
+    if json_file is not None:
+        data = {
+            "speeds_rpm": speeds,
+            "support_stiffness_N_m": support_stiffness,
+            "modes": [
+                {
+                    "speed_rpm": m.speed_rpm,
+                    "frequencies_hz": [float(f) for f in m.frequencies_hz],
+                    "whirl": list(m.whirl),
+                }
+                for m in sets
+            ],
+            "critical_speeds_1x_rpm": crit,
+        }
+        json_file.write_text(json.dumps(data, indent=2) + "\n")
+        typer.echo(f"JSON: {json_file}")
+
+
+def main() -> None:
+    """Console entry point: one-line errors, non-zero exit codes, no tracebacks."""
+    try:
+        app(standalone_mode=False)
+    except DropSimError as exc:
+        print(f"drop-sim: error: {exc}", file=sys.stderr)
+        sys.exit(exc.exit_code)
+    except KeyboardInterrupt:
+        print("drop-sim: interrupted", file=sys.stderr)
+        sys.exit(130)
+    except Exception as exc:  # click usage errors and the like
+        import click
+
+        if isinstance(exc, click.exceptions.ClickException):
+            exc.show()
+            sys.exit(exc.exit_code)
+        if isinstance(exc, click.exceptions.Exit):
+            sys.exit(exc.exit_code)
+        if isinstance(exc, click.exceptions.Abort):
+            sys.exit(1)
+        raise
+
+
+if __name__ == "__main__":
+    main()

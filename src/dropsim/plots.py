@@ -1,0 +1,148 @@
+"""Figures from a DropResult (the only module that imports matplotlib).
+
+Every function takes a result and an optional ``ax``; ``save_drop_figures`` writes the run
+folder's PNGs. Axes carry units; displacements are shown in mm, forces in N.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+from .solver import DropResult  # noqa: E402
+
+
+def _journal_rel(result: DropResult, b: int) -> tuple[np.ndarray, np.ndarray]:
+    s = result.system
+    j = s.contact_dofs[b]
+    return result.u[:, j[0]], result.u[:, j[1]]
+
+
+def orbit(result: DropResult, b: int, ax=None):
+    """Journal centre orbit (casing frame B) inside the clearance circle of bearing b."""
+    ax = ax or plt.subplots(figsize=(5, 5))[1]
+    brg = result.system.bearings[b]
+    y, z = _journal_rel(result, b)
+    th = np.linspace(0, 2 * np.pi, 361)
+    c = brg.clearance * 1e3
+    ax.plot(c * np.cos(th), c * np.sin(th), "k--", lw=1, label="clearance")
+    ax.plot(y * 1e3, z * 1e3, lw=0.6, label="journal centre")
+    ax.plot(y[0] * 1e3, z[0] * 1e3, "go", ms=4, label="release")
+    ax.set_aspect("equal")
+    lim = 1.15 * max(c, np.abs(y).max() * 1e3, np.abs(z).max() * 1e3)
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_xlabel("y (mm)")
+    ax.set_ylabel("z (mm)")
+    ax.set_title(f"{brg.name} orbit")
+    ax.legend(loc="upper right", fontsize=7)
+    return ax
+
+
+def displacement_history(result: DropResult, ax=None):
+    ax = ax or plt.subplots(figsize=(8, 4))[1]
+    for b, brg in enumerate(result.system.bearings):
+        y, z = _journal_rel(result, b)
+        ax.plot(result.t, y * 1e3, lw=0.7, label=f"{brg.name} y")
+        ax.plot(result.t, z * 1e3, lw=0.7, label=f"{brg.name} z")
+    c = result.system.bearings[0].clearance * 1e3
+    ax.axhline(-c, color="k", ls="--", lw=0.8)
+    ax.axhline(c, color="k", ls="--", lw=0.8)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("journal displacement (mm)")
+    ax.legend(fontsize=7, ncol=4)
+    ax.set_title("Journal displacement (casing frame B)")
+    return ax
+
+
+def contact_force_history(result: DropResult, ax=None):
+    ax = ax or plt.subplots(figsize=(8, 4))[1]
+    for b, brg in enumerate(result.system.bearings):
+        ax.plot(
+            result.t,
+            result.Fn_window_peak[:, b],
+            lw=0.7,
+            label=f"{brg.name} (peak {result.peaks[b, 0]:.0f} N)",
+        )
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("normal contact force Fn (N)")
+    ax.set_title("Contact force (maximum over each stored interval)")
+    ax.legend(fontsize=8)
+    return ax
+
+
+def ring_speed_history(result: DropResult, ax=None):
+    ax = ax or plt.subplots(figsize=(8, 4))[1]
+    s = result.system
+    spin = s.params.rotor.speed_rad_s
+    for b, brg in enumerate(s.bearings):
+        j = s.contact_dofs[b]
+        (line,) = ax.plot(result.t, result.v[:, j[4]], lw=0.9, label=f"{brg.name}")
+        ax.axhline(
+            spin * brg.journal_radius / brg.ring_radius,
+            color=line.get_color(),
+            ls=":",
+            lw=0.8,
+            label=f"{brg.name} rolling, Omega R_j / R_ring",
+        )
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("inner-ring speed (rad/s)")
+    ax.set_title("Inner-ring spin-up")
+    ax.legend(fontsize=7)
+    return ax
+
+
+def save_drop_figures(result: DropResult, folder: Path) -> list[Path]:
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    paths = []
+    nb = len(result.system.bearings)
+    fig, axes = plt.subplots(1, nb, figsize=(5 * nb, 5))
+    for b in range(nb):
+        orbit(result, b, axes[b])
+    fig.tight_layout()
+    paths.append(folder / "orbit.png")
+    fig.savefig(paths[-1], dpi=110)
+    plt.close(fig)
+    for name, fn in (
+        ("displacement.png", displacement_history),
+        ("contact_force.png", contact_force_history),
+        ("ring_speed.png", ring_speed_history),
+    ):
+        fig, ax = plt.subplots(figsize=(8, 4))
+        fn(result, ax)
+        fig.tight_layout()
+        paths.append(folder / name)
+        fig.savefig(paths[-1], dpi=110)
+        plt.close(fig)
+    return paths
+
+
+def campbell_figure(speeds_rpm, mode_sets, criticals, path: Path) -> Path:
+    """Campbell diagram: natural frequencies vs speed, forward/backward marked, 1X line."""
+    fig, ax = plt.subplots(figsize=(7, 5))
+    sp = np.asarray(speeds_rpm, float)
+    nmax = max(len(m.frequencies_hz) for m in mode_sets)
+    for i in range(nmax):
+        for kind, mk, col in (("forward", "^", "tab:red"), ("backward", "v", "tab:blue")):
+            xs = [m.speed_rpm for m in mode_sets if i < len(m.whirl) and m.whirl[i] == kind]
+            ys = [m.frequencies_hz[i] for m in mode_sets if i < len(m.whirl) and m.whirl[i] == kind]
+            ax.plot(xs, ys, mk, color=col, ms=4, label=kind if i == 0 else None)
+    ax.plot(sp, sp / 60.0, "k-", lw=1, label="1X")
+    for rpm in criticals.get("forward", []):
+        if rpm <= sp.max():
+            ax.plot(rpm, rpm / 60.0, "ko", mfc="none", ms=8)
+    ax.set_xlabel("rotor speed (r/min)")
+    ax.set_ylabel("natural frequency (Hz)")
+    ax.set_title("Campbell diagram (o: forward 1X critical speeds)")
+    ax.legend(fontsize=8)
+    ax.set_ylim(bottom=0)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

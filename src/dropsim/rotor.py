@@ -1,0 +1,247 @@
+"""Rotor model: Timoshenko shaft elements, rigid disks, unbalance; assembly to 4 DOF per node.
+
+Frame B (DESIGN.md): x along the rotor axis, y lateral, z up. Node DOFs [y, z, thy, thz]
+(m, m, rad, rad) with slopes dy/dx = thz and dz/dx = -thy, so the x-y bending plane carries
+(y, thz) and the x-z plane carries (z, -thy). Each plane uses the standard Timoshenko element
+on (w, psi) with psi = dw/dx when shear is neglected (Friswell et al., *Dynamics of Rotating
+Machines*, Sec. 5.4; Nelson, J. Mech. Des. 102, 1980), and the planes are mapped onto the node
+DOFs by the sign maps ``_TY`` and ``_TZ``. Rotor spin Omega is about +x.
+
+Gyroscopic convention: a disk obeys Id thy'' + Ip Omega thz' = My and
+Id thz'' - Ip Omega thy' = Mz (angular momentum Ip Omega along the tilted axis), i.e. the
+global equation is M q'' + (C + Omega G) q' + K q = F with G skew.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .params import Params
+
+DOF_PER_NODE = 4
+
+# Element DOFs [y1, z1, thy1, thz1, y2, z2, thy2, thz2] -> plane variables (w1, psi1, w2, psi2)
+_TY = np.zeros((4, 8))
+_TY[0, 0] = _TY[1, 3] = _TY[2, 4] = _TY[3, 7] = 1.0  # (y, thz)
+_TZ = np.zeros((4, 8))
+_TZ[0, 1] = _TZ[2, 5] = 1.0  # z
+_TZ[1, 2] = _TZ[3, 6] = -1.0  # psi_z = dz/dx = -thy
+
+
+def cowper_shear_coefficient(poisson: float, inner_over_outer: float = 0.0) -> float:
+    """Cowper (1966) shear coefficient of a hollow circular section, ratio m = Di/Do."""
+    m2 = inner_over_outer**2
+    nu = poisson
+    return 6.0 * (1 + nu) * (1 + m2) ** 2 / ((7 + 6 * nu) * (1 + m2) ** 2 + (20 + 12 * nu) * m2)
+
+
+def section_properties(d_outer: float, d_inner: float) -> tuple[float, float]:
+    """Area (m^2) and second moment of area (m^4) of a circular tube."""
+    area = math.pi / 4.0 * (d_outer**2 - d_inner**2)
+    inertia = math.pi / 64.0 * (d_outer**4 - d_inner**4)
+    return area, inertia
+
+
+def timoshenko_plane_matrices(
+    rho: float, E: float, G_shear: float, kappa: float, area: float, inertia: float, L: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """One bending plane of a Timoshenko element on (w1, psi1, w2, psi2).
+
+    Returns translational mass, rotary-inertia mass (per unit diametral inertia rho I), the
+    bending+shear stiffness and Phi = 12 E I / (kappa G A L^2). Friswell et al. Eqs. 5.84-5.86.
+    """
+    phi = 12.0 * E * inertia / (kappa * G_shear * area * L**2)
+    d = 1.0 + phi
+    m1 = 312 + 588 * phi + 280 * phi**2
+    m2 = (44 + 77 * phi + 35 * phi**2) * L
+    m3 = 108 + 252 * phi + 140 * phi**2
+    m4 = -(26 + 63 * phi + 35 * phi**2) * L
+    m5 = (8 + 14 * phi + 7 * phi**2) * L**2
+    m6 = -(6 + 14 * phi + 7 * phi**2) * L**2
+    mt = (
+        rho
+        * area
+        * L
+        / (840.0 * d**2)
+        * np.array([[m1, m2, m3, m4], [m2, m5, -m4, m6], [m3, -m4, m1, -m2], [m4, m6, -m2, m5]])
+    )
+    r1 = 36.0
+    r2 = (3 - 15 * phi) * L
+    r3 = (4 + 5 * phi + 10 * phi**2) * L**2
+    r4 = (-1 - 5 * phi + 5 * phi**2) * L**2
+    mr = (
+        rho
+        * inertia
+        / (30.0 * d**2 * L)
+        * np.array([[r1, r2, -r1, r2], [r2, r3, -r2, r4], [-r1, -r2, r1, -r2], [r2, r4, -r2, r3]])
+    )
+    k = (
+        E
+        * inertia
+        / (d * L**3)
+        * np.array(
+            [
+                [12, 6 * L, -12, 6 * L],
+                [6 * L, (4 + phi) * L**2, -6 * L, (2 - phi) * L**2],
+                [-12, -6 * L, 12, -6 * L],
+                [6 * L, (2 - phi) * L**2, -6 * L, (4 + phi) * L**2],
+            ]
+        )
+    )
+    return mt, mr, k, phi
+
+
+def shaft_element(
+    rho: float, E: float, nu: float, d_outer: float, d_inner: float, L: float
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """8x8 mass, stiffness and gyroscopic (per unit Omega) matrices of a spinning Timoshenko
+    shaft element in node DOFs [y1, z1, thy1, thz1, y2, z2, thy2, thz2]; and its Phi."""
+    area, inertia = section_properties(d_outer, d_inner)
+    kappa = cowper_shear_coefficient(nu, d_inner / d_outer)
+    g_shear = E / (2.0 * (1.0 + nu))
+    mt, mr, k, phi = timoshenko_plane_matrices(rho, E, g_shear, kappa, area, inertia, L)
+    m_pl = mt + mr
+    M = _TY.T @ m_pl @ _TY + _TZ.T @ m_pl @ _TZ
+    K = _TY.T @ k @ _TY + _TZ.T @ k @ _TZ
+    # Polar inertia per length is 2 rho I: the spin term of the kinetic energy per length is
+    # -rho 2I Omega psi_y psi_z' (from Ip Omega thz thy'), giving G = Ty^T 2Mr Tz - Tz^T 2Mr Ty.
+    G = _TY.T @ (2.0 * mr) @ _TZ - _TZ.T @ (2.0 * mr) @ _TY
+    return M, K, G, phi
+
+
+def disk_properties(
+    rho: float, d_outer: float, d_inner: float, thickness: float
+) -> tuple[float, float, float]:
+    """Mass (kg), diametral and polar moments of inertia (kg m^2) of a rigid annular disk."""
+    m = rho * math.pi / 4.0 * (d_outer**2 - d_inner**2) * thickness
+    ip = m * (d_outer**2 + d_inner**2) / 8.0
+    idiam = ip / 2.0 + m * thickness**2 / 12.0
+    return m, idiam, ip
+
+
+@dataclass(frozen=True)
+class RotorModel:
+    """Assembled rotor (built once per parameter set). SI units, frame B, DOFs as above.
+
+    ``M``, ``K``, ``C`` (Rayleigh) and ``G`` (gyroscopic per unit spin, so the damping matrix
+    is C + Omega G) are (n, n); ``unbalance_cos`` / ``unbalance_sin`` are the unbalance
+    forces per Omega^2 (N s^2): F_un(t) = Omega^2 (cos(Omega t) U_c + sin(Omega t) U_s).
+    """
+
+    node_x: np.ndarray
+    M: np.ndarray
+    K: np.ndarray
+    C: np.ndarray
+    G: np.ndarray
+    unbalance_cos: np.ndarray
+    unbalance_sin: np.ndarray
+    element_phi: np.ndarray
+    disk_nodes: tuple[int, ...]
+    disk_mass: tuple[float, ...]
+    disk_Id: tuple[float, ...]
+    disk_Ip: tuple[float, ...]
+    shaft_mass: float
+    total_mass: float
+    polar_inertia: float
+    mass_centre_x: float
+
+    @property
+    def n_dof(self) -> int:
+        return self.M.shape[0]
+
+    @property
+    def n_nodes(self) -> int:
+        return self.node_x.size
+
+    def dof(self, node: int, which: str) -> int:
+        """Global DOF index of ``which`` in {'y', 'z', 'thy', 'thz'} at ``node``."""
+        return DOF_PER_NODE * node + ("y", "z", "thy", "thz").index(which)
+
+    def translation(self, axis: str) -> np.ndarray:
+        """Rigid-body unit translation along 'y' or 'z' (1 on every node's y or z DOF)."""
+        v = np.zeros(self.n_dof)
+        v[("y", "z").index(axis) :: DOF_PER_NODE] = 1.0
+        return v
+
+
+def build_rotor(params: Params) -> RotorModel:
+    """Assemble the rotor of ``params.rotor`` (lengths from mm to m here)."""
+    r = params.rotor
+    rho, E, nu = r.density_kg_m3, r.youngs_modulus_Pa, r.poisson_ratio
+    lengths = np.array(r.element_lengths_mm) * 1e-3
+    d_out = np.array(r.element_outer_diameters_mm) * 1e-3
+    d_in = np.array(r.element_inner_diameters_mm) * 1e-3
+    n_nodes = lengths.size + 1
+    n = DOF_PER_NODE * n_nodes
+    node_x = np.concatenate([[0.0], np.cumsum(lengths)])
+    M = np.zeros((n, n))
+    K = np.zeros((n, n))
+    G = np.zeros((n, n))
+    phis = np.empty(lengths.size)
+    shaft_mass = 0.0
+    mx = 0.0
+    for e, L in enumerate(lengths):
+        Me, Ke, Ge, phis[e] = shaft_element(rho, E, nu, d_out[e], d_in[e], L)
+        sl = slice(DOF_PER_NODE * e, DOF_PER_NODE * e + 8)
+        M[sl, sl] += Me
+        K[sl, sl] += Ke
+        G[sl, sl] += Ge
+        me = rho * section_properties(d_out[e], d_in[e])[0] * L
+        shaft_mass += me
+        mx += me * (node_x[e] + L / 2.0)
+    uc = np.zeros(n)
+    us = np.zeros(n)
+    dm, did, dip, dn = [], [], [], []
+    polar = 0.0
+    for e in range(lengths.size):
+        a, i2 = section_properties(d_out[e], d_in[e])
+        polar += rho * 2.0 * i2 * lengths[e]
+    for disk in r.disks:
+        m, idiam, ip = disk_properties(
+            rho,
+            disk.outer_diameter_mm * 1e-3,
+            disk.inner_diameter_mm * 1e-3,
+            disk.thickness_mm * 1e-3,
+        )
+        k = DOF_PER_NODE * disk.node
+        M[k, k] += m
+        M[k + 1, k + 1] += m
+        M[k + 2, k + 2] += idiam
+        M[k + 3, k + 3] += idiam
+        G[k + 2, k + 3] += ip
+        G[k + 3, k + 2] -= ip
+        me = m * disk.eccentricity_mm * 1e-3
+        ph = math.radians(disk.unbalance_phase_deg)
+        uc[k] += me * math.cos(ph)
+        uc[k + 1] += me * math.sin(ph)
+        us[k] -= me * math.sin(ph)
+        us[k + 1] += me * math.cos(ph)
+        dm.append(m)
+        did.append(idiam)
+        dip.append(ip)
+        dn.append(disk.node)
+        polar += ip
+        mx += m * node_x[disk.node]
+    total = shaft_mass + sum(dm)
+    C = r.rayleigh_alpha_1_s * M + r.rayleigh_beta_s * K
+    return RotorModel(
+        node_x=node_x,
+        M=M,
+        K=K,
+        C=C,
+        G=G,
+        unbalance_cos=uc,
+        unbalance_sin=us,
+        element_phi=phis,
+        disk_nodes=tuple(dn),
+        disk_mass=tuple(dm),
+        disk_Id=tuple(did),
+        disk_Ip=tuple(dip),
+        shaft_mass=shaft_mass,
+        total_mass=total,
+        polar_inertia=polar,
+        mass_centre_x=mx / total,
+    )

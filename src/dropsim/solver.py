@@ -1,0 +1,367 @@
+"""Drop solver: builds the kernel inputs, runs the HHT-alpha kernel, maps status to errors.
+
+HHT-alpha (Hilber, Hughes & Taylor 1977), alpha in [-1/3, 0], beta = (1 - alpha)^2 / 4,
+gamma = (1 - 2 alpha) / 2:
+    M a1 + (1 + alpha)(C v1 + K u1) - alpha (C v0 + K u0) = (1 + alpha) F1 - alpha F0
+with Newmark's u1, v1 in terms of a1. With the unknown u1 this is A u1 = b + (1 + alpha) f_c,
+A = a0 M + (1 + alpha)(a1 C + K), a0 = 1/(beta dt^2), a1 = gamma/(beta dt). A is constant
+(Omega fixed), so it is inverted once per dt level and each step is a linear predictor plus a
+Newton iteration on the 10 contact DOFs (DESIGN.md "Budgets"): the same answer as a full
+Newton on the nonlinear residual, to round-off. State-dependent maneuver terms enter as a
+force g(u, v) iterated to convergence inside the step (their coupling is ~1e-5 of A).
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _kernels as kern
+from .errors import ConvergenceError
+from .maneuver import ManeuverProfile
+from .params import Params
+from .system import SystemModel, build_system
+
+_STATUS_TEXT = {
+    kern.STATUS_NEWTON: "Newton did not converge on the contact DOFs, even with sub-steps",
+    kern.STATUS_PENETRATION: "contact penetration beyond solver.max_penetration_m",
+    kern.STATUS_NAN: "non-finite state (NaN or inf)",
+}
+
+
+def newmark_constants(alpha: float) -> tuple[float, float]:
+    beta = (1.0 - alpha) ** 2 / 4.0
+    gamma = (1.0 - 2.0 * alpha) / 2.0
+    return beta, gamma
+
+
+@dataclass(frozen=True)
+class LoadModel:
+    """Everything the casing motion puts into the equations, on the solver grid.
+
+    F: (nF, n) load basis; gridF (ng, nF) its time functions. Cm (nC, n, n) / Km (nK, n, n)
+    state-dependent matrices with time functions gridC / gridK. The fixed-base case has
+    F = [f_y load, f_z load] and no matrices.
+    """
+
+    F: np.ndarray
+    gridF: np.ndarray
+    Cm: np.ndarray
+    Km: np.ndarray
+    gridC: np.ndarray
+    gridK: np.ndarray
+    labels: tuple[str, ...] = ()
+
+
+def specific_force_loads(system: SystemModel, profile: ManeuverProfile, t_grid) -> LoadModel:
+    """Translational/gravity load only: F = -M (f_y e_y + f_z e_z) on every mass."""
+    res = profile.resample(t_grid)
+    F = np.vstack([system.specific_force_load("y"), system.specific_force_load("z")])
+    n = system.n_dof
+    return LoadModel(
+        F=F,
+        gridF=np.ascontiguousarray(res[:, 7:9]),
+        Cm=np.zeros((0, n, n)),
+        Km=np.zeros((0, n, n)),
+        gridC=np.zeros((t_grid.size, 0)),
+        gridK=np.zeros((t_grid.size, 0)),
+        labels=("fy", "fz"),
+    )
+
+
+def unbalance_orbit(system: SystemModel, mode: str) -> tuple[np.ndarray, np.ndarray]:
+    """Rotor displacement and velocity at t = 0 on its steady synchronous unbalance orbit
+    (DESIGN.md): q = Re(U e^{i Omega t}) with
+    (K + i Omega (C + Omega G) - Omega^2 M) U = Omega^2 (U_c - i U_s)."""
+    p = system.params
+    r = system.rotor
+    nr = r.n_dof
+    Om = p.rotor.speed_rad_s
+    if mode == "rest" or Om == 0.0:
+        return np.zeros(nr), np.zeros(nr)
+    K = r.K.astype(complex)
+    C = r.C + Om * r.G
+    if mode == "amb_orbit":
+        for brg in system.bearings:
+            for j in (0, 1):
+                i = 4 * brg.node + j
+                K[i, i] += p.initial.amb_stiffness_N_m
+                C[i, i] += p.initial.amb_damping_N_s_m
+    Z = K + 1j * Om * C - Om**2 * r.M
+    U = np.linalg.solve(Z, Om**2 * (r.unbalance_cos - 1j * r.unbalance_sin))
+    return U.real.copy(), (1j * Om * U).real.copy()
+
+
+def static_reactions(system: SystemModel, load: np.ndarray) -> np.ndarray:
+    """Linear static reactions (N) of the rotor pinned at the TDB nodes under ``load`` (rotor
+    DOFs): force each support exerts on the rotor, rows (y, z) per bearing."""
+    r = system.rotor
+    nr = r.n_dof
+    cons = []
+    for brg in system.bearings:
+        cons += [4 * brg.node, 4 * brg.node + 1]
+    free = np.setdiff1d(np.arange(nr), cons)
+    K = r.K
+    uf = np.linalg.solve(K[np.ix_(free, free)], load[free])
+    reac = K[np.ix_(cons, free)] @ uf - load[cons]
+    return reac.reshape(len(system.bearings), 2)
+
+
+@dataclass(frozen=True)
+class KernelInputs:
+    P3: np.ndarray
+    AinvS: np.ndarray
+    AinvF: np.ndarray
+    Ainv: np.ndarray
+    dts: np.ndarray
+    consts: np.ndarray
+    bp: np.ndarray
+    S: np.ndarray
+
+
+def kernel_inputs(
+    M: np.ndarray,
+    C: np.ndarray,
+    K: np.ndarray,
+    F: np.ndarray,
+    S: np.ndarray,
+    bp: np.ndarray,
+    *,
+    dt: float,
+    alpha: float,
+    spin: float,
+    levels: int,
+    tol: float,
+    maxit: int,
+    max_pen: float,
+    decimation: int,
+) -> KernelInputs:
+    """HHT matrices for dt / 4^l, l = 0..levels (C includes Omega G)."""
+    beta, gamma = newmark_constants(alpha)
+    n = M.shape[0]
+    L = levels + 1
+    P3 = np.empty((L, n, 3 * n))
+    Ainv = np.empty((L, n, n))
+    dts = dt / 4.0 ** np.arange(L)
+    for lvl, h in enumerate(dts):
+        a0 = 1.0 / (beta * h * h)
+        a1 = gamma / (beta * h)
+        A = a0 * M + (1.0 + alpha) * (a1 * C + K)
+        Ai = np.linalg.inv(A)
+        Ainv[lvl] = Ai
+        P3[lvl, :, :n] = Ai @ (a0 * M + (1.0 + alpha) * a1 * C + alpha * K)
+        P3[lvl, :, n : 2 * n] = Ai @ (a0 * h * M - (1.0 + alpha) * (1.0 - a1 * h) * C + alpha * C)
+        P3[lvl, :, 2 * n :] = Ai @ (
+            (0.5 / beta - 1.0) * M - (1.0 + alpha) * h * (1.0 - gamma / (2 * beta)) * C
+        )
+    AinvS = np.ascontiguousarray(Ainv[:, :, S])
+    AinvF = np.ascontiguousarray(np.einsum("lij,kj->lik", Ainv, F))
+    consts = np.array(
+        [alpha, beta, gamma, spin, tol, float(maxit), max_pen, float(decimation), 0.0]
+    )
+    return KernelInputs(P3, AinvS, AinvF, Ainv, dts, consts, bp, S)
+
+
+def bearing_param_rows(system: SystemModel) -> np.ndarray:
+    rows = []
+    for b in system.bearings:
+        rows.append(
+            [
+                b.journal_radius,
+                b.ring_radius,
+                b.clearance,
+                b.Kc,
+                b.exponent,
+                b.lam,
+                b.mu,
+                b.v_tol,
+                b.T_drag,
+                b.w_drag,
+                b.c_drag,
+            ]
+        )
+    return np.array(rows, dtype=float).reshape(len(system.bearings), kern.N_BP)
+
+
+@dataclass(frozen=True)
+class DropResult:
+    """Decimated history and full-resolution peaks of one drop (SI, frame B)."""
+
+    system: SystemModel
+    profile: ManeuverProfile
+    t: np.ndarray
+    u: np.ndarray  # (nt, n)
+    v: np.ndarray  # (nt, n)
+    Fn: np.ndarray  # (nt, nb) at the stored instants
+    Ft: np.ndarray
+    delta: np.ndarray
+    Fn_window_peak: np.ndarray  # (nt, nb) max Fn over each decimation window
+    peaks: np.ndarray  # (nb, 5) max Fn, t(max Fn), max delta, max |Ft|, max |ring speed|
+    contact_steps: np.ndarray  # (nb,)
+    first_contact_step: np.ndarray  # (nb,), -1 none
+    n_steps: int
+    newton_iterations: int
+    substep_retries: int
+    wall_s: float
+    static_reactions_N: np.ndarray
+    meta: dict = field(default_factory=dict)
+
+    @property
+    def dt(self) -> float:
+        return self.system.params.solver.dt_s
+
+
+ProgressFn = Callable[[int, int], None]
+
+
+def simulate(
+    params: Params,
+    profile: ManeuverProfile | None = None,
+    *,
+    system: SystemModel | None = None,
+    loads: LoadModel | None = None,
+    progress: ProgressFn | None = None,
+    chunk_steps: int = 2000,
+) -> DropResult:
+    """Run one drop. ``profile`` defaults to the fixed base with params.load."""
+    sp = params.solver
+    system = system or build_system(params)
+    n_steps = sp.n_steps
+    dt = sp.dt_s
+    if profile is None:
+        profile = ManeuverProfile.fixed_base(
+            params.load.load_factor, params.load.gravity_m_s2, sp.duration_s
+        )
+    t_grid = np.arange(n_steps + 1) * dt
+    loads = loads or specific_force_loads(system, profile, t_grid)
+    spin = params.rotor.speed_rad_s
+    n = system.n_dof
+    S = np.ascontiguousarray(system.contact_dofs.reshape(-1))
+    bp = bearing_param_rows(system)
+    Fb = np.vstack([loads.F, system.unbalance_cos, system.unbalance_sin])
+    C = system.C + spin * system.G
+    ki = kernel_inputs(
+        system.M,
+        C,
+        system.K,
+        Fb,
+        S,
+        bp,
+        dt=dt,
+        alpha=sp.hht_alpha,
+        spin=spin,
+        levels=sp.substep_levels,
+        tol=sp.newton_tolerance_m,
+        maxit=sp.newton_max_iterations,
+        max_pen=sp.max_penetration_m,
+        decimation=sp.decimation,
+    )
+    # ---- initial state at the AMB release
+    u0 = np.zeros(n)
+    v0 = np.zeros(n)
+    ur, vr = unbalance_orbit(system, params.initial.state)
+    u0[: system.n_rotor] = ur
+    v0[: system.n_rotor] = vr
+    f0 = loads.gridF[0] @ loads.F
+    # rings in static equilibrium under their own share of the load (no contact yet)
+    ring = np.arange(system.n_rotor, n - len(system.bearings))
+    u0[ring] = np.linalg.solve(system.K[np.ix_(ring, ring)], f0[ring])
+    state = np.zeros((6, n))
+    state[0] = u0
+    state[1] = v0
+    fS = np.zeros(S.size)
+    Kt = np.zeros((len(system.bearings), 5, 5))
+    Ct = np.zeros_like(Kt)
+    outb = np.zeros((len(system.bearings), 3))
+    kern.all_bearing_forces(u0[S], v0[S], bp, spin, fS, Kt, Ct, outb)
+    state[3, : S.size] = fS
+    g0 = np.zeros(n)
+    if loads.Cm.shape[0] + loads.Km.shape[0] > 0:
+        kern._maneuver_force(loads.Cm, loads.Km, loads.gridC[0], loads.gridK[0], u0, v0, g0)
+    state[4] = g0
+    F0 = Fb.T @ np.concatenate([loads.gridF[0], [spin**2, 0.0]])
+    fc_full = np.zeros(n)
+    fc_full[S] = fS
+    state[2] = np.linalg.solve(system.M, F0 + fc_full + g0 - C @ v0 - system.K @ u0)
+
+    nb = len(system.bearings)
+    n_hist = n_steps // sp.decimation
+    hist = np.zeros((n_hist, 1 + 2 * n + 4 * nb))
+    peaks = np.zeros((nb, 5))
+    counts = np.zeros((nb, 2), dtype=np.int64)
+    counts[:, 1] = -1
+    istate = np.zeros(6, dtype=np.int64)
+    fstate = np.zeros(1)
+    gridF = np.ascontiguousarray(loads.gridF)
+    t_start = time.perf_counter()
+    done = 0
+    while done < n_steps:
+        k = min(chunk_steps, n_steps - done)
+        kern.run_chunk(
+            k,
+            state,
+            fstate,
+            istate,
+            ki.P3,
+            ki.AinvS,
+            ki.AinvF,
+            ki.Ainv,
+            loads.Cm,
+            loads.Km,
+            gridF,
+            loads.gridC,
+            loads.gridK,
+            S,
+            bp,
+            ki.consts,
+            ki.dts,
+            hist,
+            peaks,
+            counts,
+        )
+        if istate[2] != kern.STATUS_OK:
+            step = int(istate[5])
+            raise ConvergenceError(
+                _STATUS_TEXT.get(int(istate[2]), "unknown failure"),
+                step * dt,
+                step,
+                float(fstate[0]),
+            )
+        done += k
+        if progress is not None:
+            progress(done, n_steps)
+    wall = time.perf_counter() - t_start
+
+    rows = hist[: istate[1]]
+    t = np.concatenate([[0.0], rows[:, 0]])
+    u = np.vstack([u0, rows[:, 1 : 1 + n]])
+    v = np.vstack([v0, rows[:, 1 + n : 1 + 2 * n]])
+    bcols = rows[:, 1 + 2 * n :].reshape(-1, nb, 4)
+    first = np.zeros((1, nb))
+    Fn = np.vstack([first, bcols[:, :, 0]])
+    Ft = np.vstack([first, bcols[:, :, 1]])
+    delta = np.vstack([outb[:, 2][None, :], bcols[:, :, 2]])
+    Fnw = np.vstack([first, bcols[:, :, 3]])
+    reac = static_reactions(system, f0[: system.n_rotor])
+    return DropResult(
+        system=system,
+        profile=profile,
+        t=t,
+        u=u,
+        v=v,
+        Fn=Fn,
+        Ft=Ft,
+        delta=delta,
+        Fn_window_peak=Fnw,
+        peaks=peaks.copy(),
+        contact_steps=counts[:, 0].copy(),
+        first_contact_step=counts[:, 1].copy(),
+        n_steps=n_steps,
+        newton_iterations=int(istate[4]),
+        substep_retries=int(istate[3]),
+        wall_s=wall,
+        static_reactions_N=reac,
+    )
