@@ -64,42 +64,38 @@ def _load(params: Path | None, overrides: dict):
 
 
 def print_summary(summ: dict, out: Path) -> None:
+    """Terminal summary: one row per quantity, one column per bearing (fits 80 columns)."""
     from rich.console import Console
     from rich.table import Table
 
-    t = Table(title=f"drop summary — {summ.get('profile', '')}")
-    for col in (
-        "bearing",
-        "peak Fn (N)",
-        "at t (s)",
-        "max penetration (µm)",
-        "peak Ft (N)",
-        "first contact (s)",
-        "contact fraction",
-        "final ring speed (rad/s)",
-        "dominant regime",
-    ):
-        t.add_column(col)
-    for b in summ["bearings"]:
-        fc = b["first_contact_s"]
-        t.add_row(
-            b["name"],
-            f"{b['peak_normal_force_N']:.0f}",
-            f"{b['peak_normal_force_time_s']:.4f}",
-            f"{b['max_penetration_m'] * 1e6:.2f}",
-            f"{b['peak_friction_force_N']:.0f}",
-            "none" if fc is None else f"{fc:.4f}",
-            f"{b['contact_fraction']:.3f}",
-            f"{b['final_ring_speed_rad_s']:.0f}",
-            str(b["dominant_regime"]),
-        )
+    bs = summ["bearings"]
+    t = Table(title=f"drop summary: {summ.get('profile', '')}")
+    t.add_column("quantity")
+    for b in bs:
+        t.add_column(b["name"], justify="right")
+
+    def fc(b):
+        return "none" if b["first_contact_s"] is None else f"{b['first_contact_s']:.4f}"
+
+    rows = [
+        ("peak normal force Fn (N)", lambda b: f"{b['peak_normal_force_N']:.0f}"),
+        ("  at t (s)", lambda b: f"{b['peak_normal_force_time_s']:.4f}"),
+        ("max penetration (µm)", lambda b: f"{b['max_penetration_m'] * 1e6:.2f}"),
+        ("peak friction force Ft (N)", lambda b: f"{b['peak_friction_force_N']:.0f}"),
+        ("first contact (s)", fc),
+        ("contact fraction (-)", lambda b: f"{b['contact_fraction']:.3f}"),
+        ("final ring speed (rad/s)", lambda b: f"{b['final_ring_speed_rad_s']:.0f}"),
+        ("rolling ring speed (rad/s)", lambda b: f"{b['rolling_ring_speed_rad_s']:.0f}"),
+        ("dominant regime", lambda b: str(b["dominant_regime"])),
+    ]
+    for label, fn in rows:
+        t.add_row(label, *[fn(b) for b in bs])
+    t.add_row("static reaction z (N)", *[f"{r['z_N']:.1f}" for r in summ["static_reactions_N"]])
+    t.add_row("static reaction y (N)", *[f"{r['y_N']:.1f}" for r in summ["static_reactions_N"]])
     con = Console()
     con.print(t)
-    reac = ", ".join(
-        f"{r['name']}: y {r['y_N']:.1f} N, z {r['z_N']:.1f} N" for r in summ["static_reactions_N"]
-    )
     s = summ["solver"]
-    con.print(f"rotor mass {summ['rotor_mass_kg']:.3f} kg; static reactions {reac}")
+    con.print(f"rotor mass {summ['rotor_mass_kg']:.3f} kg")
     con.print(
         f"solver: {s['n_steps']} steps of {s['dt_s']:.1e} s, "
         f"{s['newton_iterations_per_step']:.2f} Newton iterations/step, "

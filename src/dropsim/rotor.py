@@ -167,6 +167,37 @@ class RotorModel:
         return v
 
 
+def assemble_shaft(
+    rho: float, E: float, nu: float, lengths, d_outer, d_inner
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Assemble a shaft of Timoshenko elements (SI): M, K, G (per unit Omega), node x, Phi."""
+    lengths = np.asarray(lengths, float)
+    n_nodes = lengths.size + 1
+    n = DOF_PER_NODE * n_nodes
+    M = np.zeros((n, n))
+    K = np.zeros((n, n))
+    G = np.zeros((n, n))
+    phis = np.empty(lengths.size)
+    for e, L in enumerate(lengths):
+        Me, Ke, Ge, phis[e] = shaft_element(rho, E, nu, d_outer[e], d_inner[e], L)
+        sl = slice(DOF_PER_NODE * e, DOF_PER_NODE * e + 8)
+        M[sl, sl] += Me
+        K[sl, sl] += Ke
+        G[sl, sl] += Ge
+    return M, K, G, np.concatenate([[0.0], np.cumsum(lengths)]), phis
+
+
+def add_disk(M: np.ndarray, G: np.ndarray, node: int, m: float, Id: float, Ip: float) -> None:
+    """Add a rigid disk at ``node`` in place: mass, diametral inertia, gyroscopic coupling."""
+    k = DOF_PER_NODE * node
+    M[k, k] += m
+    M[k + 1, k + 1] += m
+    M[k + 2, k + 2] += Id
+    M[k + 3, k + 3] += Id
+    G[k + 2, k + 3] += Ip
+    G[k + 3, k + 2] -= Ip
+
+
 def build_rotor(params: Params) -> RotorModel:
     """Assemble the rotor of ``params.rotor`` (lengths from mm to m here)."""
     r = params.rotor
@@ -174,31 +205,19 @@ def build_rotor(params: Params) -> RotorModel:
     lengths = np.array(r.element_lengths_mm) * 1e-3
     d_out = np.array(r.element_outer_diameters_mm) * 1e-3
     d_in = np.array(r.element_inner_diameters_mm) * 1e-3
-    n_nodes = lengths.size + 1
-    n = DOF_PER_NODE * n_nodes
-    node_x = np.concatenate([[0.0], np.cumsum(lengths)])
-    M = np.zeros((n, n))
-    K = np.zeros((n, n))
-    G = np.zeros((n, n))
-    phis = np.empty(lengths.size)
+    M, K, G, node_x, phis = assemble_shaft(rho, E, nu, lengths, d_out, d_in)
+    n = M.shape[0]
     shaft_mass = 0.0
     mx = 0.0
+    polar = 0.0
     for e, L in enumerate(lengths):
-        Me, Ke, Ge, phis[e] = shaft_element(rho, E, nu, d_out[e], d_in[e], L)
-        sl = slice(DOF_PER_NODE * e, DOF_PER_NODE * e + 8)
-        M[sl, sl] += Me
-        K[sl, sl] += Ke
-        G[sl, sl] += Ge
-        me = rho * section_properties(d_out[e], d_in[e])[0] * L
-        shaft_mass += me
-        mx += me * (node_x[e] + L / 2.0)
+        area, i2 = section_properties(d_out[e], d_in[e])
+        shaft_mass += rho * area * L
+        mx += rho * area * L * (node_x[e] + L / 2.0)
+        polar += rho * 2.0 * i2 * L
     uc = np.zeros(n)
     us = np.zeros(n)
     dm, did, dip, dn = [], [], [], []
-    polar = 0.0
-    for e in range(lengths.size):
-        a, i2 = section_properties(d_out[e], d_in[e])
-        polar += rho * 2.0 * i2 * lengths[e]
     for disk in r.disks:
         m, idiam, ip = disk_properties(
             rho,
@@ -206,13 +225,8 @@ def build_rotor(params: Params) -> RotorModel:
             disk.inner_diameter_mm * 1e-3,
             disk.thickness_mm * 1e-3,
         )
+        add_disk(M, G, disk.node, m, idiam, ip)
         k = DOF_PER_NODE * disk.node
-        M[k, k] += m
-        M[k + 1, k + 1] += m
-        M[k + 2, k + 2] += idiam
-        M[k + 3, k + 3] += idiam
-        G[k + 2, k + 3] += ip
-        G[k + 3, k + 2] -= ip
         me = m * disk.eccentricity_mm * 1e-3
         ph = math.radians(disk.unbalance_phase_deg)
         uc[k] += me * math.cos(ph)

@@ -217,6 +217,172 @@ class DropResult:
 ProgressFn = Callable[[int, int], None]
 
 
+@dataclass(frozen=True)
+class RawRun:
+    """What the kernel returns: stored rows and full-resolution peaks/counts."""
+
+    t: np.ndarray
+    u: np.ndarray
+    v: np.ndarray
+    bearing_rows: np.ndarray  # (nt, nb, 4): Fn, Ft, delta, window-peak Fn
+    peaks: np.ndarray
+    counts: np.ndarray
+    newton_iterations: int
+    substep_retries: int
+    wall_s: float
+
+
+def integrate(
+    M: np.ndarray,
+    C: np.ndarray,
+    K: np.ndarray,
+    Fb: np.ndarray,
+    gridF: np.ndarray,
+    S: np.ndarray,
+    bp: np.ndarray,
+    u0: np.ndarray,
+    v0: np.ndarray,
+    *,
+    dt: float,
+    n_steps: int,
+    alpha: float,
+    spin: float = 0.0,
+    levels: int = 2,
+    tol: float = 1e-12,
+    maxit: int = 30,
+    max_pen: float = np.inf,
+    decimation: int = 1,
+    Cm: np.ndarray | None = None,
+    Km: np.ndarray | None = None,
+    gridC: np.ndarray | None = None,
+    gridK: np.ndarray | None = None,
+    progress: ProgressFn | None = None,
+    chunk_steps: int = 2000,
+) -> RawRun:
+    """Integrate M a + C v + K u = F(t) + f_contact + g_maneuver with the HHT kernel.
+
+    Fb: (nF + 2, n) load basis; the last two rows are the unbalance vectors (time functions
+    Omega^2 cos, Omega^2 sin of Omega t, computed in the kernel), the others have time
+    functions ``gridF`` (ng, nF) on the grid t_k = k dt. S, bp: contact DOFs and bearing rows
+    (may be empty). C includes Omega G. Raises ConvergenceError on solver trouble.
+    """
+    n = M.shape[0]
+    nb = bp.shape[0]
+    ng = gridF.shape[0]
+    Cm = np.zeros((0, n, n)) if Cm is None else Cm
+    Km = np.zeros((0, n, n)) if Km is None else Km
+    gridC = np.zeros((ng, 0)) if gridC is None else np.ascontiguousarray(gridC)
+    gridK = np.zeros((ng, 0)) if gridK is None else np.ascontiguousarray(gridK)
+    S = np.ascontiguousarray(S, dtype=np.int64)
+    ki = kernel_inputs(
+        M,
+        C,
+        K,
+        Fb,
+        S,
+        bp,
+        dt=dt,
+        alpha=alpha,
+        spin=spin,
+        levels=levels,
+        tol=tol,
+        maxit=maxit,
+        max_pen=max_pen,
+        decimation=decimation,
+    )
+    state = np.zeros((6, n))
+    state[0] = u0
+    state[1] = v0
+    fS = np.zeros(S.size)
+    Kt = np.zeros((nb, 5, 5))
+    Ct = np.zeros_like(Kt)
+    outb = np.zeros((nb, 3))
+    kern.all_bearing_forces(u0[S], v0[S], bp, spin, fS, Kt, Ct, outb)
+    state[3, : S.size] = fS
+    g0 = np.zeros(n)
+    if Cm.shape[0] + Km.shape[0] > 0:
+        kern._maneuver_force(Cm, Km, gridC[0], gridK[0], u0, v0, g0)
+    state[4] = g0
+    F0 = Fb.T @ np.concatenate([gridF[0], [spin**2, 0.0]])
+    fc_full = np.zeros(n)
+    fc_full[S] = fS
+    state[2] = np.linalg.solve(M, F0 + fc_full + g0 - C @ v0 - K @ u0)
+    n_hist = n_steps // decimation
+    hist = np.zeros((n_hist, 1 + 2 * n + 4 * nb))
+    peaks = np.zeros((nb, 5))
+    counts = np.zeros((nb, 2), dtype=np.int64)
+    counts[:, 1] = -1
+    istate = np.zeros(6, dtype=np.int64)
+    fstate = np.zeros(1)
+    gridF = np.ascontiguousarray(gridF)
+    t_start = time.perf_counter()
+    done = 0
+    while done < n_steps:
+        k = min(chunk_steps, n_steps - done)
+        kern.run_chunk(
+            k,
+            state,
+            fstate,
+            istate,
+            ki.P3,
+            ki.AinvS,
+            ki.AinvF,
+            ki.Ainv,
+            Cm,
+            Km,
+            gridF,
+            gridC,
+            gridK,
+            S,
+            bp,
+            ki.consts,
+            ki.dts,
+            hist,
+            peaks,
+            counts,
+        )
+        if istate[2] != kern.STATUS_OK:
+            step = int(istate[5])
+            raise ConvergenceError(
+                _STATUS_TEXT.get(int(istate[2]), "unknown failure"),
+                step * dt,
+                step,
+                float(fstate[0]),
+            )
+        done += k
+        if progress is not None:
+            progress(done, n_steps)
+    wall = time.perf_counter() - t_start
+    rows = hist[: istate[1]]
+    first = np.zeros((1, nb, 4))
+    first[0, :, 2] = outb[:, 2]
+    return RawRun(
+        t=np.concatenate([[0.0], rows[:, 0]]),
+        u=np.vstack([u0, rows[:, 1 : 1 + n]]),
+        v=np.vstack([v0, rows[:, 1 + n : 1 + 2 * n]]),
+        bearing_rows=np.concatenate([first, rows[:, 1 + 2 * n :].reshape(rows.shape[0], nb, 4)]),
+        peaks=peaks,
+        counts=counts,
+        newton_iterations=int(istate[4]),
+        substep_retries=int(istate[3]),
+        wall_s=wall,
+    )
+
+
+def initial_state(system: SystemModel, f0: np.ndarray, mode: str) -> tuple[np.ndarray, np.ndarray]:
+    """State at the AMB release: rotor on its unbalance orbit (``mode``), rings in static
+    equilibrium under their own share of the load ``f0`` (no contact yet), rings not spinning."""
+    n = system.n_dof
+    u0 = np.zeros(n)
+    v0 = np.zeros(n)
+    ur, vr = unbalance_orbit(system, mode)
+    u0[: system.n_rotor] = ur
+    v0[: system.n_rotor] = vr
+    ring = np.arange(system.n_rotor, n - len(system.bearings))
+    u0[ring] = np.linalg.solve(system.K[np.ix_(ring, ring)], f0[ring])
+    return u0, v0
+
+
 def simulate(
     params: Params,
     profile: ManeuverProfile | None = None,
@@ -238,19 +404,23 @@ def simulate(
     t_grid = np.arange(n_steps + 1) * dt
     loads = loads or specific_force_loads(system, profile, t_grid)
     spin = params.rotor.speed_rad_s
-    n = system.n_dof
-    S = np.ascontiguousarray(system.contact_dofs.reshape(-1))
+    S = system.contact_dofs.reshape(-1)
     bp = bearing_param_rows(system)
     Fb = np.vstack([loads.F, system.unbalance_cos, system.unbalance_sin])
-    C = system.C + spin * system.G
-    ki = kernel_inputs(
+    f0 = loads.gridF[0] @ loads.F
+    u0, v0 = initial_state(system, f0, params.initial.state)
+    raw = integrate(
         system.M,
-        C,
+        system.C + spin * system.G,
         system.K,
         Fb,
+        loads.gridF,
         S,
         bp,
+        u0,
+        v0,
         dt=dt,
+        n_steps=n_steps,
         alpha=sp.hht_alpha,
         spin=spin,
         levels=sp.substep_levels,
@@ -258,110 +428,30 @@ def simulate(
         maxit=sp.newton_max_iterations,
         max_pen=sp.max_penetration_m,
         decimation=sp.decimation,
+        Cm=loads.Cm,
+        Km=loads.Km,
+        gridC=loads.gridC,
+        gridK=loads.gridK,
+        progress=progress,
+        chunk_steps=chunk_steps,
     )
-    # ---- initial state at the AMB release
-    u0 = np.zeros(n)
-    v0 = np.zeros(n)
-    ur, vr = unbalance_orbit(system, params.initial.state)
-    u0[: system.n_rotor] = ur
-    v0[: system.n_rotor] = vr
-    f0 = loads.gridF[0] @ loads.F
-    # rings in static equilibrium under their own share of the load (no contact yet)
-    ring = np.arange(system.n_rotor, n - len(system.bearings))
-    u0[ring] = np.linalg.solve(system.K[np.ix_(ring, ring)], f0[ring])
-    state = np.zeros((6, n))
-    state[0] = u0
-    state[1] = v0
-    fS = np.zeros(S.size)
-    Kt = np.zeros((len(system.bearings), 5, 5))
-    Ct = np.zeros_like(Kt)
-    outb = np.zeros((len(system.bearings), 3))
-    kern.all_bearing_forces(u0[S], v0[S], bp, spin, fS, Kt, Ct, outb)
-    state[3, : S.size] = fS
-    g0 = np.zeros(n)
-    if loads.Cm.shape[0] + loads.Km.shape[0] > 0:
-        kern._maneuver_force(loads.Cm, loads.Km, loads.gridC[0], loads.gridK[0], u0, v0, g0)
-    state[4] = g0
-    F0 = Fb.T @ np.concatenate([loads.gridF[0], [spin**2, 0.0]])
-    fc_full = np.zeros(n)
-    fc_full[S] = fS
-    state[2] = np.linalg.solve(system.M, F0 + fc_full + g0 - C @ v0 - system.K @ u0)
-
-    nb = len(system.bearings)
-    n_hist = n_steps // sp.decimation
-    hist = np.zeros((n_hist, 1 + 2 * n + 4 * nb))
-    peaks = np.zeros((nb, 5))
-    counts = np.zeros((nb, 2), dtype=np.int64)
-    counts[:, 1] = -1
-    istate = np.zeros(6, dtype=np.int64)
-    fstate = np.zeros(1)
-    gridF = np.ascontiguousarray(loads.gridF)
-    t_start = time.perf_counter()
-    done = 0
-    while done < n_steps:
-        k = min(chunk_steps, n_steps - done)
-        kern.run_chunk(
-            k,
-            state,
-            fstate,
-            istate,
-            ki.P3,
-            ki.AinvS,
-            ki.AinvF,
-            ki.Ainv,
-            loads.Cm,
-            loads.Km,
-            gridF,
-            loads.gridC,
-            loads.gridK,
-            S,
-            bp,
-            ki.consts,
-            ki.dts,
-            hist,
-            peaks,
-            counts,
-        )
-        if istate[2] != kern.STATUS_OK:
-            step = int(istate[5])
-            raise ConvergenceError(
-                _STATUS_TEXT.get(int(istate[2]), "unknown failure"),
-                step * dt,
-                step,
-                float(fstate[0]),
-            )
-        done += k
-        if progress is not None:
-            progress(done, n_steps)
-    wall = time.perf_counter() - t_start
-
-    rows = hist[: istate[1]]
-    t = np.concatenate([[0.0], rows[:, 0]])
-    u = np.vstack([u0, rows[:, 1 : 1 + n]])
-    v = np.vstack([v0, rows[:, 1 + n : 1 + 2 * n]])
-    bcols = rows[:, 1 + 2 * n :].reshape(-1, nb, 4)
-    first = np.zeros((1, nb))
-    Fn = np.vstack([first, bcols[:, :, 0]])
-    Ft = np.vstack([first, bcols[:, :, 1]])
-    delta = np.vstack([outb[:, 2][None, :], bcols[:, :, 2]])
-    Fnw = np.vstack([first, bcols[:, :, 3]])
-    reac = static_reactions(system, f0[: system.n_rotor])
+    br = raw.bearing_rows
     return DropResult(
         system=system,
         profile=profile,
-        t=t,
-        u=u,
-        v=v,
-        Fn=Fn,
-        Ft=Ft,
-        delta=delta,
-        Fn_window_peak=Fnw,
-        peaks=peaks.copy(),
-        contact_steps=counts[:, 0].copy(),
-        first_contact_step=counts[:, 1].copy(),
+        t=raw.t,
+        u=raw.u,
+        v=raw.v,
+        Fn=br[:, :, 0],
+        Ft=br[:, :, 1],
+        delta=br[:, :, 2],
+        Fn_window_peak=br[:, :, 3],
+        peaks=raw.peaks,
+        contact_steps=raw.counts[:, 0].copy(),
+        first_contact_step=raw.counts[:, 1].copy(),
         n_steps=n_steps,
-        newton_iterations=int(istate[4]),
-        substep_retries=int(istate[3]),
-        wall_s=wall,
-        static_reactions_N=reac,
+        newton_iterations=raw.newton_iterations,
+        substep_retries=raw.substep_retries,
+        wall_s=raw.wall_s,
+        static_reactions_N=static_reactions(system, f0[: system.n_rotor]),
     )

@@ -1,0 +1,110 @@
+"""The drop-sim command line: run folders, summaries, modes JSON (short simulated times)."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+import pandas as pd
+import pytest
+
+
+def run(*args, cwd=None):
+    return subprocess.run(
+        [sys.executable, "-m", "dropsim.cli", *args], capture_output=True, text=True, cwd=cwd
+    )
+
+
+@pytest.fixture(scope="module")
+def drop_run(tmp_path_factory):
+    out = tmp_path_factory.mktemp("cli") / "run"
+    proc = run("drop", "--duration", "0.03", "--out", str(out))
+    assert proc.returncode == 0, proc.stderr
+    return out, proc
+
+
+def test_drop_writes_complete_run_folder(drop_run):
+    out, proc = drop_run
+    for name in ("response.parquet", "profile.parquet", "summary.json"):
+        assert (out / name).is_file()
+    for fig in ("orbit.png", "displacement.png", "contact_force.png", "ring_speed.png"):
+        assert (out / "figures" / fig).stat().st_size > 10_000
+    assert "peak normal force Fn (N)" in proc.stdout
+    assert not [p for p in out.parent.iterdir() if p.name.startswith(".")], "no temp folders"
+
+
+def test_summary_schema(drop_run):
+    out, _ = drop_run
+    s = json.loads((out / "summary.json").read_text())
+    assert {"bearings", "rotor_mass_kg", "static_reactions_N", "parameters", "version"} <= set(s)
+    for b in s["bearings"]:
+        assert {
+            "name",
+            "node",
+            "peak_normal_force_N",
+            "max_penetration_m",
+            "first_contact_s",
+            "contact_fraction",
+            "final_ring_speed_rad_s",
+        } <= set(b)
+        assert b["first_contact_s"] == pytest.approx(0.00714, rel=0.05)
+    assert s["parameters"]["solver"]["duration_s"] == 0.03
+
+
+def test_response_columns_carry_units(drop_run):
+    out, _ = drop_run
+    df = pd.read_parquet(out / "response.parquet")
+    for col in (
+        "t_s",
+        "TDB1_journal_y_m",
+        "TDB2_journal_z_m",
+        "TDB1_inner_y_m",
+        "TDB1_Fn_N",
+        "TDB2_Ft_N",
+        "TDB1_ring_speed_rad_s",
+        "disk1_y_m",
+        "disk2_z_m",
+    ):
+        assert col in df.columns
+    assert df["t_s"].iloc[-1] == pytest.approx(0.03)
+
+
+def test_existing_run_folder_is_refused(drop_run):
+    out, _ = drop_run
+    proc = run("drop", "--duration", "0.001", "--out", str(out))
+    assert proc.returncode != 0 and "exists" in proc.stderr and "Traceback" not in proc.stderr
+
+
+def test_modes_json_and_campbell(tmp_path):
+    js = tmp_path / "modes.json"
+    png = tmp_path / "campbell.png"
+    proc = run(
+        "modes",
+        "--speeds-rpm",
+        "0,18000",
+        "--json",
+        str(js),
+        "--campbell",
+        str(png),
+        "--support-stiffness",
+        "1e8",
+    )
+    assert proc.returncode == 0, proc.stderr
+    data = json.loads(js.read_text())
+    assert data["speeds_rpm"] == [0.0, 18000.0]
+    for m in data["modes"]:
+        assert m["frequencies_hz"] == sorted(m["frequencies_hz"]) and m["frequencies_hz"][0] > 0
+        assert set(m["whirl"]) <= {"forward", "backward"}
+    assert png.stat().st_size > 10_000
+    assert "critical speeds" in proc.stdout
+
+
+def test_free_free_modes_leave_out_rigid_body_zeros(tmp_path):
+    js = tmp_path / "m.json"
+    proc = run(
+        "modes", "--speeds-rpm", "0", "--json", str(js), "--campbell", str(tmp_path / "c.png")
+    )
+    assert proc.returncode == 0, proc.stderr
+    f = json.loads(js.read_text())["modes"][0]["frequencies_hz"]
+    assert f[0] > 100.0, "first free-free bending mode, not a rigid-body zero"

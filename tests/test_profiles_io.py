@@ -1,0 +1,679 @@
+"""Tests of dropsim.profiles_io: idealised TOML maneuvers, canonical and JSBSim files."""
+
+from __future__ import annotations
+
+import json
+import math
+import tempfile
+from pathlib import Path
+
+import numpy as np
+import pyarrow as pa
+import pyarrow.parquet as pq
+import pytest
+from hypothesis import assume, given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
+
+from dropsim.errors import ProfileError
+from dropsim.maneuver import BODY_TO_BASE, ManeuverProfile, engine_point_specific_force
+from dropsim.profiles_io import (
+    FOOT_M,
+    SAVGOL_ERROR_COEFF,
+    SAVGOL_WINDOW,
+    STANDARD_GRAVITY_M_S2,
+    load_maneuver_toml,
+    quick_profile,
+    read_profile,
+    resolve_maneuver_toml,
+    shipped_maneuvers,
+    write_profile,
+)
+
+G = STANDARD_GRAVITY_M_S2
+DEG = math.pi / 180.0
+SI_HEADER = "# frame: B\n# point: engine\n# units: SI\n"
+CANON = "t,wx,wy,wz,wx_dot,wy_dot,wz_dot,fx,fy,fz"
+
+
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path
+
+
+def _csv(path: Path, header_lines: str, names: list[str], table: np.ndarray) -> Path:
+    body = "\n".join(",".join(repr(float(x)) for x in row) for row in table)
+    return _write(path, header_lines + ",".join(names) + "\n" + body + "\n")
+
+
+def _good_table(n: int = 21) -> np.ndarray:
+    t = np.linspace(0.0, 1.0, n)
+    rows = np.column_stack([t] + [np.sin(t + k) for k in range(9)])
+    return rows
+
+
+# ============================================================================ idealised TOML
+
+
+@pytest.mark.parametrize(
+    ("name", "n"),
+    [
+        ("ideal_fixed_base", 1.0),
+        ("ideal_overload_3g", 3.0),
+        ("ideal_weightless", 0.0),
+        ("ideal_neg1g", -1.0),
+    ],
+)
+def test_constant_load_factor_gives_f_z_n_g(name, n):
+    p = load_maneuver_toml(name)
+    assert p.t[0] == 0.0 and p.t[-1] == pytest.approx(1.0)
+    np.testing.assert_array_equal(p.w, 0.0)
+    np.testing.assert_array_equal(p.w_dot, 0.0)
+    np.testing.assert_allclose(p.f, np.tile([0.0, 0.0, n * G], (p.t.size, 1)), atol=0, rtol=0)
+
+
+def test_all_shipped_maneuvers_load():
+    names = shipped_maneuvers()
+    assert "ideal_roll_pi" in names and "ideal_turn_transient" in names
+    for name in names:
+        p = load_maneuver_toml(name)
+        assert isinstance(p, ManeuverProfile)
+        assert p.attitude is not None
+
+
+@settings(deadline=None, max_examples=40)
+@given(
+    wx=st.floats(-3 * math.pi, 3 * math.pi),
+    n=st.floats(-3.0, 9.0),
+    lat=st.floats(-3.0, 3.0),
+)
+def test_roll_rotates_specific_force_in_closed_form(wx, n, lat):
+    p = quick_profile(nz=n, roll_rate=wx, lateral_g=lat, duration_s=0.5)
+    phi = wx * p.t
+    np.testing.assert_allclose(p.attitude[:, 0], phi, rtol=1e-12, atol=1e-12)
+    expected = G * np.column_stack(
+        [
+            np.zeros_like(phi),
+            lat * np.cos(phi) + n * np.sin(phi),
+            -lat * np.sin(phi) + n * np.cos(phi),
+        ]
+    )
+    np.testing.assert_allclose(p.f, expected, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(
+        np.linalg.norm(p.f, axis=1), G * math.hypot(n, lat), rtol=1e-12, atol=1e-12
+    )
+    np.testing.assert_array_equal(p.w, np.tile([wx, 0.0, 0.0], (p.t.size, 1)))
+    np.testing.assert_array_equal(p.w_dot, 0.0)
+
+
+def test_roll_sign_follows_rotating_frame_kinematics():
+    """A vector fixed in inertial space, seen from B turning at w: df_B/dt = -w x f_B."""
+    p = load_maneuver_toml("ideal_roll_2pi")
+    dfdt = np.gradient(p.f, p.t, axis=0)[1:-1]
+    np.testing.assert_allclose(dfdt, -np.cross(p.w, p.f)[1:-1], atol=1e-3 * G * 2 * math.pi)
+    # after a quarter turn (phi = pi/2, default mount: right wing down) y_B points up
+    i = int(np.argmin(np.abs(p.t - 0.25)))
+    np.testing.assert_allclose(p.f[i], [0.0, G, 0.0], atol=1e-9)
+    np.testing.assert_allclose(p.attitude[-1, 0], 2 * math.pi, rtol=1e-12)
+
+
+def test_roll_pi_half_turn():
+    p = load_maneuver_toml("ideal_roll_pi")
+    np.testing.assert_allclose(p.f[-1], [0.0, 0.0, -G], atol=1e-9)
+    np.testing.assert_allclose(p.attitude[:, 0], math.pi * p.t, rtol=1e-12)
+
+
+def test_turn_3g_yaw1_keeps_gravity_on_z():
+    p = load_maneuver_toml("ideal_turn_3g_yaw1")
+    np.testing.assert_allclose(p.f, np.tile([0.0, 3 * G, G], (p.t.size, 1)), rtol=1e-15)
+    np.testing.assert_array_equal(p.w, np.tile([0.0, 0.0, 1.0], (p.t.size, 1)))
+    np.testing.assert_allclose(p.attitude[:, 2], -p.t, rtol=1e-12)  # psi = -int w_z
+
+
+def test_turn_transient_segments():
+    p = load_maneuver_toml("ideal_turn_transient")
+
+    def at(t):
+        return int(np.argmin(np.abs(p.t - t)))
+
+    for t_knot in (0.1, 0.25, 0.75, 0.9, 1.0):
+        assert np.min(np.abs(p.t - t_knot)) < 1e-12  # segment ends are samples
+    np.testing.assert_allclose(p.f[at(0.5)], [0.0, 3 * G, G], rtol=1e-12)
+    np.testing.assert_allclose(p.w[at(0.5)], [0.0, 0.0, 1.0], rtol=1e-12)
+    np.testing.assert_allclose(p.w_dot[at(0.17)], [0.0, 0.0, 1 / 0.15], rtol=1e-12)
+    np.testing.assert_allclose(p.w_dot[at(0.8)], [0.0, 0.0, -1 / 0.15], rtol=1e-12)
+    np.testing.assert_array_equal(p.w_dot[at(0.5)], 0.0)
+    np.testing.assert_allclose(p.f[-1], [0.0, 0.0, G], atol=1e-12)
+    np.testing.assert_allclose(p.w[-1], 0.0, atol=1e-12)
+
+
+_segments = st.lists(
+    st.tuples(
+        st.sampled_from(["ramp", "hold"]),
+        st.floats(0.01, 0.3),
+        st.sampled_from(["roll_rate_rad_s", "pitch_rate_rad_s", "yaw_rate_rad_s", "lateral_g"]),
+        st.floats(-5.0, 5.0),
+    ),
+    min_size=1,
+    max_size=5,
+)
+
+
+@settings(deadline=None, max_examples=40)
+@given(segs=_segments, dt=st.sampled_from([1e-3, 2.5e-3, 1e-2]))
+def test_ramp_w_dot_is_the_exact_derivative(segs, dt):
+    lines = [f"sample_dt_s = {dt!r}", "roll_rotates_force = false"]
+    for kind, dur, key, value in segs:
+        lines += ["[[segment]]", f'kind = "{kind}"', f"duration_s = {dur!r}"]
+        if kind == "ramp":
+            lines.append(f"{key} = {value!r}")
+    with tempfile.TemporaryDirectory() as folder:
+        path = _write(Path(folder) / "m.toml", "\n".join(lines) + "\n")
+        p = load_maneuver_toml(path)
+    assert p.t[-1] == pytest.approx(sum(s[1] for s in segs), rel=1e-12)
+    assert np.diff(p.t).max() <= dt * (1 + 1e-9)
+    fd = np.diff(p.w, axis=0) / np.diff(p.t)[:, None]
+    np.testing.assert_allclose(p.w_dot[:-1], fd, rtol=1e-6, atol=1e-8)
+    # holds: no rate change
+    t0 = 0.0
+    for kind, dur, _key, _value in segs:
+        inside = (p.t >= t0 + 1e-9) & (p.t < t0 + dur - 1e-9)
+        if kind == "hold":
+            np.testing.assert_array_equal(p.w_dot[inside], 0.0)
+        t0 += dur
+
+
+def test_overrides_and_resolution_from_other_folder(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    path = resolve_maneuver_toml("ideal_overload_3g")
+    assert path.is_file() and path.name == "ideal_overload_3g.toml"
+    assert resolve_maneuver_toml("ideal_overload_3g.toml") == path
+    p = load_maneuver_toml("ideal_overload_3g", {"duration_s": 2.0, "initial.load_factor": 5.0})
+    assert p.t[-1] == pytest.approx(2.0)
+    np.testing.assert_allclose(p.f[:, 2], 5 * G)
+    p = load_maneuver_toml(path, {"gravity_m_s2": 10.0, "duration_s": None})
+    np.testing.assert_allclose(p.f[:, 2], 30.0)
+    own = _write(tmp_path / "mine.toml", "duration_s = 0.5\n[initial]\nload_factor = 2.0\n")
+    assert load_maneuver_toml("mine.toml").t[-1] == pytest.approx(0.5)
+    assert load_maneuver_toml(own).name == "mine"
+    with pytest.raises(ProfileError, match="no such maneuver.*ideal_fixed_base"):
+        resolve_maneuver_toml("no_such_maneuver")
+
+
+@pytest.mark.parametrize(
+    ("text", "where"),
+    [
+        ("duration_s = 1.0\nload_factr = 2.0\n", "load_factr"),
+        ("duration_s = 1.0\n[initial]\nload_factr = 2.0\n", "initial.load_factr"),
+        (
+            '[[segment]]\nkind = "hold"\nduration_s = 1.0\nload_factor = 2.0\n',
+            "segment[0].load_factor",
+        ),
+        ('[[segment]]\nkind = "ramp"\nduration_s = 1.0\n', "segment[0]"),
+        ('[[segment]]\nkind = "jump"\nduration_s = 1.0\n', "segment[0].kind"),
+        ('[[segment]]\nkind = "hold"\n', "segment[0].duration_s"),
+        ('duration_s = 0.5\n[[segment]]\nkind = "hold"\nduration_s = 1.0\n', "duration_s"),
+        ('duration_s = "long"\n', "duration_s"),
+        ("duration_s = -1.0\n", "duration_s"),
+        ("sample_dt_s = 0.01\n", "duration_s"),
+        ("duration_s = 1.0\nroll_rotates_force = 1\n", "roll_rotates_force"),
+        ("duration_s = 1.0\nsample_dt_s = 0.01\n[initial]\nroll_rate_rad_s = 6.3\n", "sample_dt_s"),
+        ("duration_s = = 1\n", "not valid TOML"),
+    ],
+)
+def test_bad_maneuver_toml_names_file_and_key(tmp_path, text, where):
+    path = _write(tmp_path / "bad.toml", text)
+    with pytest.raises(ProfileError) as info:
+        load_maneuver_toml(path)
+    msg = str(info.value)
+    assert str(path) in msg and where in msg and "\n" not in msg
+
+
+def test_bad_override_is_rejected():
+    with pytest.raises(ProfileError, match="initial.nz"):
+        load_maneuver_toml("ideal_fixed_base", {"initial.nz": 2.0})
+    with pytest.raises(ProfileError, match="segment"):
+        load_maneuver_toml("ideal_fixed_base", {"segment.0.duration_s": 2.0})
+
+
+def test_quick_profile_constant_is_fixed_base():
+    p = quick_profile(nz=2.0, yaw_rate=0.5, pitch_rate=-0.25, duration_s=0.3, gravity=9.81)
+    np.testing.assert_allclose(p.f, np.tile([0.0, 0.0, 2 * 9.81], (p.t.size, 1)))
+    np.testing.assert_array_equal(p.w, np.tile([0.0, -0.25, 0.5], (p.t.size, 1)))
+    assert p.t[-1] == pytest.approx(0.3)
+    with pytest.raises(ProfileError, match="duration_s"):
+        quick_profile(duration_s=0.0)
+
+
+# ============================================================================ round trips
+
+_profiles = st.integers(2, 40).flatmap(
+    lambda n: st.tuples(
+        hnp.arrays(np.float64, n, elements=st.floats(1e-6, 1e3)),
+        hnp.arrays(np.float64, (n, 9), elements=st.floats(-1e12, 1e12, width=64)),
+        st.none() | hnp.arrays(np.float64, (n, 3), elements=st.floats(-10.0, 10.0)),
+    )
+)
+
+
+@settings(deadline=None, max_examples=30)
+@given(data=_profiles, suffix=st.sampled_from([".csv", ".parquet"]))
+def test_write_read_round_trip_is_exact(data, suffix):
+    steps, values, att = data
+    t = 0.125 + np.cumsum(steps)
+    assume((np.diff(t) > 0).all())
+    p = ManeuverProfile(t, values[:, 0:3], values[:, 3:6], values[:, 6:9], att, "round trip")
+    with tempfile.TemporaryDirectory() as folder:
+        q = read_profile(write_profile(p, Path(folder) / f"p{suffix}"))
+    np.testing.assert_array_equal(q.table(), p.table())
+    if att is None:
+        assert q.attitude is None
+    else:
+        np.testing.assert_array_equal(q.attitude, p.attitude)
+    assert q.name == "round trip"
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet", ".pq"])
+def test_round_trip_of_a_shipped_maneuver(tmp_path, suffix):
+    p = load_maneuver_toml("ideal_turn_transient")
+    q = read_profile(write_profile(p, tmp_path / "sub" / f"turn{suffix}"))
+    np.testing.assert_array_equal(q.table(), p.table())
+    np.testing.assert_array_equal(q.attitude, p.attitude)
+    assert q.name == p.name
+
+
+def test_fail_at_shifts_and_rezeroes(tmp_path):
+    p = load_maneuver_toml("ideal_turn_transient")
+    path = write_profile(p, tmp_path / "turn.csv")
+    q = read_profile(path, fail_at=0.2)
+    assert q.t[0] == 0.0 and q.t[-1] == pytest.approx(0.8)
+    np.testing.assert_allclose(q.w[0], [0.0, 0.0, 0.1 / 0.15], rtol=1e-9)
+
+
+# ============================================================================ differentiator
+
+
+@settings(deadline=None, max_examples=30)
+@given(
+    amp=st.floats(0.01, 10.0),
+    period=st.floats(0.05, 2.0),
+    samples_per_period=st.integers(25, 400),
+    phase=st.floats(0.0, 2 * math.pi),
+)
+def test_derived_w_dot_matches_analytic_within_stated_error(amp, period, samples_per_period, phase):
+    dt = period / samples_per_period
+    t = np.arange(max(40, 3 * samples_per_period)) * dt
+    om = 2 * math.pi / period
+    wx = amp * np.sin(om * t + phase)
+    exact = amp * om * np.cos(om * t + phase)
+    table = np.column_stack(
+        [t, wx, 0.5 * wx, np.zeros_like(t), np.zeros((t.size, 2)), np.full(t.size, G)]
+    )
+    with tempfile.TemporaryDirectory() as folder:
+        path = _csv(
+            Path(folder) / "rec.csv", SI_HEADER, ["t", "wx", "wy", "wz", "fx", "fy", "fz"], table
+        )
+        p = read_profile(path)
+    err = np.abs(p.w_dot[:, 0] - exact) / (amp * om)
+    h = SAVGOL_WINDOW // 2
+    interior, edge = SAVGOL_ERROR_COEFF
+    x4 = (om * dt) ** 4
+    assert err[h:-h].max() <= interior * x4 + 1e-12
+    assert err.max() <= edge * x4 + 1e-12
+    np.testing.assert_allclose(p.w_dot[:, 1], 0.5 * p.w_dot[:, 0], rtol=1e-12, atol=1e-12)
+
+
+def test_derived_w_dot_exact_for_quartic(tmp_path):
+    t = np.linspace(0.0, 2.0, 51)
+    w = 0.3 * t**4 - t**3 + 2 * t
+    table = np.column_stack([t, w, w, w, np.zeros((t.size, 3))])
+    p = read_profile(
+        _csv(tmp_path / "q.csv", SI_HEADER, ["t", "wx", "wy", "wz", "fx", "fy", "fz"], table)
+    )
+    np.testing.assert_allclose(p.w_dot[:, 2], 1.2 * t**3 - 3 * t**2 + 2, atol=1e-9)
+
+
+# ============================================================================ JSBSim CSV
+
+_JSB_EXTRA = [
+    "Aileron Command (norm)",
+    "q bar (psf)",
+    "UBody",
+    "UdotBody",
+    "Rho (slugs/ft^3)",
+    "F_{Weight z} (lbs)",
+]
+_JSB_RATES = [
+    "P (deg/s)",
+    "Q (deg/s)",
+    "R (deg/s)",
+    "P dot (deg/s^2)",
+    "Q dot (deg/s^2)",
+    "R dot (deg/s^2)",
+    "P_{inertial} (deg/s)",
+    "Q_{inertial} (deg/s)",
+    "R_{inertial} (deg/s)",
+]
+_JSB_ACC = ["BodyAccel_X", "BodyAccel_Y", "BodyAccel_Z"]
+_JSB_ATT = ["Phi (deg)", "Theta (deg)", "Psi (deg)"]
+
+
+def _jsbsim_case(n: int = 101):
+    """Body-axis history at the CG in SI: t, pqr_inertial, pqr_ecef, pqr_dot, f, euler."""
+    t = np.linspace(0.0, 2.0, n)
+    pqr = np.column_stack([0.8 * np.sin(3 * t), 0.2 + 0.1 * t, -0.4 * np.cos(2 * t)])
+    pqr_dot = np.column_stack([2.4 * np.cos(3 * t), np.full(n, 0.1), 0.8 * np.sin(2 * t)])
+    pqr_ecef = pqr - 7.2921e-5 * np.array([0.3, 0.1, 0.9])
+    f = np.column_stack([1.5 * t, -2.0 + np.sin(t), -G * (1 + 0.5 * t)])
+    euler = np.column_stack([0.3 * t, 0.1 * np.sin(t), 1.0 + 0.05 * t])
+    return t, pqr, pqr_ecef, pqr_dot, f, euler
+
+
+def _write_jsbsim(path: Path, delim: str = ",", with_pdot: bool = True) -> Path:
+    t, pqr, pqr_ecef, pqr_dot, f, euler = _jsbsim_case()
+    rates = [pqr_ecef / DEG, pqr_dot / DEG, pqr / DEG]
+    names = _JSB_RATES
+    if not with_pdot:
+        rates = [pqr_ecef / DEG, pqr / DEG]
+        names = _JSB_RATES[:3] + _JSB_RATES[6:]
+    cols = np.column_stack(
+        [
+            t,
+            np.ones((t.size, 2)),
+            *rates,
+            np.full((t.size, 2), 7.0),
+            f / FOOT_M,
+            np.full(t.size, 0.002),
+            np.full(t.size, 1e4),
+            euler / DEG,
+        ]
+    )
+    header = [
+        "Time",
+        *_JSB_EXTRA[:2],
+        *names,
+        *_JSB_EXTRA[2:4],
+        *_JSB_ACC,
+        *_JSB_EXTRA[4:],
+        *_JSB_ATT,
+    ]
+    lines = [delim.join(header)]
+    lines += [delim.join(f"{x:.10g}" for x in row) for row in cols]
+    return _write(path, "\n".join(lines) + "\n")
+
+
+@pytest.mark.parametrize("delim", [",", "\t"])
+def test_jsbsim_csv_units_and_frame_mapping(tmp_path, delim):
+    t, pqr, _pqr_ecef, pqr_dot, f, euler = _jsbsim_case()
+    p = read_profile(_write_jsbsim(tmp_path / "jsb.csv", delim), mount_offset_m=[0.0, 0.0, 0.0])
+    np.testing.assert_allclose(p.t, t, rtol=1e-9)
+    flip = np.array([1.0, -1.0, -1.0])  # x_B = X, y_B = -Y, z_B = -Z
+    np.testing.assert_allclose(p.w, pqr * flip, rtol=1e-8, atol=1e-9)  # inertial rates used
+    np.testing.assert_allclose(p.w_dot, pqr_dot * flip, rtol=1e-8, atol=1e-9)
+    np.testing.assert_allclose(p.f, f * flip, rtol=1e-8, atol=1e-8)  # ft/s^2 -> m/s^2
+    np.testing.assert_allclose(p.attitude, euler, rtol=1e-8, atol=1e-10)
+    assert p.f[0, 2] == pytest.approx(G, rel=1e-9)  # level flight reads +g on z_B
+
+
+def test_jsbsim_csv_without_pdot_derives_it(tmp_path):
+    _t, _pqr, _e, pqr_dot, _f, _eu = _jsbsim_case()
+    p = read_profile(_write_jsbsim(tmp_path / "jsb.csv", with_pdot=False), mount_offset_m=[0, 0, 0])
+    np.testing.assert_allclose(p.w_dot, pqr_dot * [1, -1, -1], atol=5e-3)
+
+
+def test_cg_with_mount_offset_equals_record_at_engine(tmp_path):
+    """Same physical case three ways: canonical at the engine in B, canonical at the CG in
+    body axes (non-SI units), JSBSim CSV at the CG."""
+    t, pqr, _e, pqr_dot, f_cg, euler = _jsbsim_case()
+    r_body = np.array([2.5, -0.4, 0.3])  # engine reference point from the CG, body axes, m
+    f_eng_body = engine_point_specific_force(f_cg, pqr, pqr_dot, r_body)
+    m = BODY_TO_BASE
+    engine = np.column_stack([t, pqr @ m.T, pqr_dot @ m.T, f_eng_body @ m.T, euler])
+    names = CANON.split(",") + ["phi", "theta", "psi"]
+    at_engine = read_profile(_csv(tmp_path / "eng.csv", SI_HEADER, names, engine))
+
+    cg = np.column_stack([t * 1e3, pqr / DEG, pqr_dot, f_cg / G, euler / DEG])
+    units = (
+        "# units: t=ms, wx=deg/s, wy=deg/s, wz=deg/s, wx_dot=rad/s^2, wy_dot=rad/s^2, "
+        "wz_dot=rad/s^2, fx=g, fy=g, fz=g, phi=deg, theta=deg, psi=deg\n"
+    )
+    at_cg = read_profile(
+        _csv(tmp_path / "cg.csv", "# frame: body\n# point: cg\n" + units, names, cg),
+        mount_offset_m=r_body,
+    )
+    np.testing.assert_allclose(at_cg.t, at_engine.t, rtol=1e-14, atol=1e-15)
+    for a, b in ((at_cg.w, at_engine.w), (at_cg.w_dot, at_engine.w_dot), (at_cg.f, at_engine.f)):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12)
+
+    jsb = read_profile(_write_jsbsim(tmp_path / "jsb.csv"), mount_offset_m=r_body)
+    np.testing.assert_allclose(jsb.f, at_engine.f, rtol=1e-8, atol=1e-7)
+    # the offset matters: at the CG the force differs
+    assert np.abs(at_cg.f - f_cg @ m.T).max() > 0.1
+
+
+def test_custom_mount_rotates_body_axes(tmp_path):
+    t, pqr, _e, pqr_dot, f_cg, _eu = _jsbsim_case()
+    # engine axis along the body's Y (right wing): x_B = Y, y_B = X, z_B = -Z
+    mount = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
+    p = read_profile(_write_jsbsim(tmp_path / "jsb.csv"), mount_offset_m=[0, 0, 0], mount=mount)
+    np.testing.assert_allclose(p.f, f_cg @ mount.T, rtol=1e-8, atol=1e-8)
+    with pytest.raises(ProfileError, match="mount"):
+        read_profile(tmp_path / "jsb.csv", mount_offset_m=[0, 0, 0], mount=np.eye(3) * 2)
+
+
+def test_sidecar_metadata_and_parquet_without_metadata(tmp_path):
+    table = _good_table()
+    csv = _csv(tmp_path / "side.csv", "", CANON.split(","), table)
+    with pytest.raises(ProfileError, match="no metadata"):
+        read_profile(csv)
+    _write(
+        tmp_path / "side.csv.meta.json",
+        json.dumps({"frame": "B", "point": "engine", "units": "SI"}),
+    )
+    np.testing.assert_array_equal(read_profile(csv).table(), table)
+    both = _csv(tmp_path / "both.csv", SI_HEADER, CANON.split(","), table)
+    _write(tmp_path / "both.csv.meta.json", json.dumps({"frame": "B"}))
+    with pytest.raises(ProfileError, match="both"):
+        read_profile(both)
+
+    pqt = tmp_path / "plain.parquet"
+    pq.write_table(pa.table({n: table[:, j] for j, n in enumerate(CANON.split(","))}), pqt)
+    with pytest.raises(ProfileError, match="no metadata"):
+        read_profile(pqt)
+    _write(
+        tmp_path / "plain.parquet.meta.json",
+        json.dumps(
+            {
+                "frame": "B",
+                "point": "engine",
+                "units": {
+                    "t": "s",
+                    "wx": "rad/s",
+                    "wy": "rad/s",
+                    "wz": "rad/s",
+                    "wx_dot": "deg/s^2",
+                    "wy_dot": "deg/s^2",
+                    "wz_dot": "deg/s^2",
+                    "fx": "m/s^2",
+                    "fy": "m/s^2",
+                    "fz": "ft/s^2",
+                },
+            }
+        ),
+    )
+    p = read_profile(pqt)
+    np.testing.assert_allclose(p.w_dot, table[:, 4:7] * DEG, rtol=1e-15)
+    np.testing.assert_allclose(p.f[:, 2], table[:, 9] * FOOT_M, rtol=1e-15)
+
+
+# ============================================================================ bad files
+
+
+def _bad_cases():
+    tab = _good_table()
+    names = CANON.split(",")
+    shuffled = tab.copy()
+    shuffled[5, 0], shuffled[6, 0] = shuffled[6, 0], shuffled[5, 0]
+    dup = tab.copy()
+    dup[7, 0] = dup[6, 0]
+    nan = tab.copy()
+    nan[3, 2] = np.nan
+    uneven = tab.copy()
+    uneven[4, 0] += 0.01
+    return [
+        # (label, header lines, names, table, read kwargs, expected column/key in message)
+        ("missing column", SI_HEADER, names[:-1], tab[:, :-1], {}, "fz"),
+        ("NaN", SI_HEADER, names, nan, {}, "wy"),
+        ("non-monotonic t", SI_HEADER, names, shuffled, {}, "column t"),
+        ("duplicate t", SI_HEADER, names, dup, {}, "duplicate time"),
+        ("fail_at outside", SI_HEADER, names, tab, {"fail_at": 1.5}, "column t"),
+        ("fail_at before", SI_HEADER, names, tab, {"fail_at": -0.1}, "column t"),
+        ("wrong unit", "# frame: B\n# point: engine\n# units: t=s, wx=rpm\n", names, tab, {}, "wx"),
+        (
+            "unit missing for column",
+            "# frame: B\n# point: engine\n# units: t=s, wx=rad/s\n",
+            names,
+            tab,
+            {},
+            "wy",
+        ),
+        ("units missing", "# frame: B\n# point: engine\n", names, tab, {}, "units"),
+        ("unknown metadata key", SI_HEADER + "# frane: B\n", names, tab, {}, "frane"),
+        ("bad frame", "# frame: NED\n# point: engine\n# units: SI\n", names, tab, {}, "frame"),
+        ("unknown column", SI_HEADER, names + ["gx"], np.column_stack([tab, tab[:, 0]]), {}, "gx"),
+        (
+            "partial w_dot",
+            SI_HEADER,
+            names[:5] + names[7:],
+            np.delete(tab, [5, 6], axis=1),
+            {},
+            "wy_dot",
+        ),
+        ("cg without offset", "# frame: body\n# point: cg\n# units: SI\n", names, tab, {}, "point"),
+        (
+            "offset for engine record",
+            SI_HEADER,
+            names,
+            tab,
+            {"mount_offset_m": [1, 0, 0]},
+            "mount_offset_m",
+        ),
+        ("mount for engine record", SI_HEADER, names, tab, {"mount": np.eye(3)}, "mount"),
+        (
+            "uneven sampling, no w_dot",
+            SI_HEADER,
+            names[:4] + names[7:],
+            np.delete(uneven, [4, 5, 6], axis=1),
+            {},
+            "column t",
+        ),
+        (
+            "too few samples, no w_dot",
+            SI_HEADER,
+            names[:4] + names[7:],
+            np.delete(tab, [4, 5, 6], axis=1)[:5],
+            {},
+            "wx_dot",
+        ),
+        ("single sample", SI_HEADER, names, tab[:1], {}, "column t"),
+    ]
+
+
+@pytest.mark.parametrize("case", _bad_cases(), ids=lambda c: c[0])
+def test_bad_canonical_file_is_rejected_naming_file_and_column(tmp_path, case):
+    _label, header, names, table, kwargs, where = case
+    path = _csv(tmp_path / "bad.csv", header, names, table)
+    with pytest.raises(ProfileError) as info:
+        read_profile(path, **kwargs)
+    msg = str(info.value)
+    assert str(path) in msg and where in msg and "\n" not in msg, msg
+    assert info.value.exit_code == 2
+
+
+def test_non_numeric_cell_is_reported_with_row(tmp_path):
+    path = _write(
+        tmp_path / "txt.csv",
+        SI_HEADER + CANON + "\n" + "0,0,0,0,0,0,0,0,0,9.8\n" + "1,0,0,oops,0,0,0,0,0,9.8\n",
+    )
+    with pytest.raises(
+        ProfileError,
+        match=r"txt\.csv: column wz: non-numeric value 'oops' at data"
+        r" row 2",
+    ):
+        read_profile(path)
+
+
+def test_other_bad_files(tmp_path):
+    with pytest.raises(ProfileError, match="no such profile file"):
+        read_profile(tmp_path / "absent.csv")
+    empty = _write(tmp_path / "empty.csv", "")
+    with pytest.raises(ProfileError, match="empty.csv"):
+        read_profile(empty)
+    other = _write(tmp_path / "other.csv", "time,a,b\n0,1,2\n")
+    with pytest.raises(ProfileError, match="other.csv: column 'time'"):
+        read_profile(other)
+    binary = tmp_path / "bin.csv"
+    binary.write_bytes(b"\xff\xfe\x00\x81garbage")
+    with pytest.raises(ProfileError, match="bin.csv"):
+        read_profile(binary)
+    with pytest.raises(ProfileError, match="unknown profile format"):
+        write_profile(quick_profile(), tmp_path / "p.txt")
+
+
+def test_bad_jsbsim_files(tmp_path):
+    good = _write_jsbsim(tmp_path / "good.csv").read_text().splitlines()
+    no_acc = tmp_path / "noacc.csv"
+    header = good[0].split(",")
+    keep = [j for j, h in enumerate(header) if h != "BodyAccel_Z"]
+    _write(no_acc, "\n".join(",".join(line.split(",")[j] for j in keep) for line in good) + "\n")
+    with pytest.raises(ProfileError, match=r"noacc\.csv: column 'BodyAccel_Z' \(for fz\)"):
+        read_profile(no_acc, mount_offset_m=[0, 0, 0])
+    with pytest.raises(ProfileError, match=r"good\.csv: point: .*mount_offset_m"):
+        read_profile(tmp_path / "good.csv")
+    rows = good[:1] + good[1:4] + good[2:3] + good[4:]
+    back = _write(tmp_path / "back.csv", "\n".join(rows) + "\n")
+    with pytest.raises(ProfileError, match=r"back\.csv: column Time: time goes backwards"):
+        read_profile(back, mount_offset_m=[0, 0, 0])
+    nan_rows = list(good)
+    cells = nan_rows[3].split(",")
+    cells[header.index("Q (deg/s)")] = "nan"
+    cells[header.index("Q_{inertial} (deg/s)")] = "nan"
+    nan_rows[3] = ",".join(cells)
+    nanfile = _write(tmp_path / "nan.csv", "\n".join(nan_rows) + "\n")
+    with pytest.raises(ProfileError, match=r"nan\.csv: column Q_\{inertial\} \(deg/s\).*row 3"):
+        read_profile(nanfile, mount_offset_m=[0, 0, 0])
+    with pytest.raises(ProfileError, match=r"good\.csv: column Time: failure time"):
+        read_profile(tmp_path / "good.csv", fail_at=5.0, mount_offset_m=[0, 0, 0])
+
+
+def test_real_jsbsim_csv_output_reads_as_specific_force(tmp_path, monkeypatch):
+    """JSBSim's own CSV (c172x trimmed level at 100 kt): the header is found, BodyAccel is
+    the specific force, so f_z / g equals JSBSim's load factor accelerations/Nz."""
+    jsbsim = pytest.importorskip("jsbsim")
+    monkeypatch.chdir(tmp_path)  # c172x's own <output> writes JSBout172B.csv into the cwd
+    out = tmp_path / "flight.csv"
+    directive = _write(
+        tmp_path / "out.xml",
+        f'<?xml version="1.0"?>\n<output name="{out}" type="CSV" rate="120">\n'
+        "<rates> ON </rates>\n<velocities> ON </velocities>\n<position> ON </position>\n"
+        "<forces> ON </forces>\n<atmosphere> ON </atmosphere>\n</output>\n",
+    )
+    fdm = jsbsim.FGFDMExec(None)
+    fdm.set_debug_level(0)
+    fdm.load_model("c172x")
+    fdm.set_output_directive(str(directive))
+    fdm["ic/h-sl-ft"] = 5000.0
+    fdm["ic/vc-kts"] = 100.0
+    fdm.run_ic()
+    fdm["propulsion/set-running"] = -1
+    fdm.do_trim(1)
+    nz = []
+    for _ in range(60):
+        fdm.run()
+        nz.append(fdm["accelerations/Nz"])
+    del fdm  # closes the output file
+    p = read_profile(out, mount_offset_m=[0.0, 0.0, 0.0])
+    assert p.t.size > 30 and p.attitude is not None
+    np.testing.assert_allclose(p.f[1:, 2] / G, np.mean(nz), rtol=2e-3)
+    assert np.abs(p.f[1:, :2]).max() < 0.05 * G
+    assert np.abs(p.w[1:]).max() < 0.05

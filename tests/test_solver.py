@@ -1,0 +1,135 @@
+"""HHT-alpha integrator against closed-form results on a linear single-DOF oscillator, and
+solver-level invariants of the drop (initial orbit, free fall, error reporting).
+
+Sources: Hilber, Hughes & Taylor, Earthquake Eng. Struct. Dyn. 5 (1977): second-order
+accurate for alpha in [-1/3, 0]; spectral radius at infinite frequency (1 + alpha)/(1 - alpha);
+alpha = 0 is the trapezoidal rule, which conserves the energy of an undamped linear system.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from dropsim.errors import ConvergenceError
+from dropsim.solver import integrate, simulate
+
+
+def sdof(omega, dt, n_steps, alpha, u0=1.0, v0=0.0, zeta=0.0):
+    M = np.array([[1.0]])
+    K = np.array([[omega**2]])
+    C = np.array([[2 * zeta * omega]])
+    Fb = np.zeros((2, 1))  # only the two (zero) unbalance rows
+    grid = np.zeros((n_steps + 1, 0))
+    raw = integrate(
+        M,
+        C,
+        K,
+        Fb,
+        grid,
+        np.zeros(0, np.int64),
+        np.zeros((0, 11)),
+        np.array([u0]),
+        np.array([v0]),
+        dt=dt,
+        n_steps=n_steps,
+        alpha=alpha,
+    )
+    return raw.t, raw.u[:, 0], raw.v[:, 0]
+
+
+@pytest.mark.parametrize("alpha", [0.0, -0.05, -0.3])
+def test_hht_second_order_convergence(alpha):
+    omega = 2 * math.pi
+    errs = []
+    for dt in (1e-2, 5e-3, 2.5e-3):
+        n = int(round(1.3 / dt))
+        t, u, _ = sdof(omega, dt, n, alpha)
+        errs.append(np.max(np.abs(u - np.cos(omega * t))))
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(np.abs(orders - 2.0) < 0.15), f"observed orders {orders} (HHT is 2nd order)"
+
+
+@pytest.mark.parametrize("alpha", [-0.05, -0.1, -1.0 / 3.0])
+def test_hht_spectral_radius_at_high_frequency(alpha):
+    # omega dt = 1e4: the amplitude ratio per step tends to (1 + alpha)/(1 - alpha)
+    t, u, _ = sdof(1e7, 1e-3, 400, alpha)
+    rho = (abs(u[400]) / abs(u[200])) ** (1.0 / 200)
+    expected = (1 + alpha) / (1 - alpha)
+    assert rho == pytest.approx(expected, rel=0.01), f"rho_inf {rho:.4f} vs {expected:.4f}"
+
+
+def test_hht_alpha_zero_conserves_energy_of_undamped_system():
+    omega = 2 * math.pi * 10
+    t, u, v = sdof(omega, 1e-3, 20000, 0.0, u0=0.3, v0=2.0)
+    energy = 0.5 * v**2 + 0.5 * omega**2 * u**2
+    assert np.ptp(energy) / energy[0] < 1e-9, "trapezoidal rule: exact energy conservation"
+
+
+def test_hht_negative_alpha_dissipates_only_slightly_at_low_frequency():
+    omega = 2 * math.pi
+    t, u, v = sdof(omega, 1e-3, 5000, -0.05)
+    energy = 0.5 * v**2 + 0.5 * omega**2 * u**2
+    # algorithmic damping ratio ~ -alpha (omega dt)^2 / 2 per rad: tiny at 1000 steps/period
+    assert 0.0 < 1 - energy[-1] / energy[0] < 1e-3
+
+
+def test_free_orbit_start_keeps_mass_centre_still_in_weightlessness(baseline):
+    """DESIGN.md: the released rotor is on its unbalance orbit, so its true mass centre
+    (geometric centre of mass + unbalance offset) does not drift before first contact."""
+    from dropsim.maneuver import ManeuverProfile
+
+    for state, bound in (("free_orbit", 2e-9), ("rest", None)):
+        p = baseline.replace(
+            **{"solver.duration_s": 0.01, "initial.state": state, "solver.decimation": 1}
+        )
+        prof = ManeuverProfile.fixed_base(0.0, p.load.gravity_m_s2, p.solver.duration_s)
+        r = simulate(p, prof)
+        s = r.system
+        M = s.M[: s.n_rotor, : s.n_rotor]
+        m = s.rotor.total_mass
+        spin = p.rotor.speed_rad_s
+        cmy, cmz = [], []
+        for k, t in enumerate(r.t):
+            uk = r.u[k, : s.n_rotor]
+            ub = math.cos(spin * t) * s.unbalance_cos + math.sin(spin * t) * s.unbalance_sin
+            cmy.append(
+                (s.rotor.translation("y") @ M @ uk + ub[: s.n_rotor] @ s.rotor.translation("y")) / m
+            )
+            cmz.append(
+                (s.rotor.translation("z") @ M @ uk + ub[: s.n_rotor] @ s.rotor.translation("z")) / m
+            )
+        drift = math.hypot(cmy[-1] - cmy[0], cmz[-1] - cmz[0])
+        assert r.first_contact_step.max() < 0
+        if bound is not None:
+            assert drift < bound, f"mass centre drift {drift:.2e} m from the orbit start"
+        else:
+            # from rest the mass centre moves off at Omega * sum(m e) / m_total (~5 mm/s)
+            me = sum(
+                d.eccentricity_mm * 1e-3 * mass
+                for d, mass in zip(p.rotor.disks, s.rotor.disk_mass, strict=True)
+            )
+            v_expect = spin * me / m
+            assert drift == pytest.approx(v_expect * p.solver.duration_s, rel=0.05)
+
+
+def test_free_fall_until_first_contact(baseline):
+    """Under 1 g the journal falls as g t^2 / 2 and first touches at sqrt(2 c / g)
+    (plus the small unbalance orbit and ring sag)."""
+    p = baseline.replace(**{"solver.duration_s": 0.012})
+    r = simulate(p)
+    c = p.bearings[0].clearance_mm * 1e-3
+    t_hit = math.sqrt(2 * c / p.load.gravity_m_s2)
+    for b in range(2):
+        tc = r.first_contact_step[b] * p.solver.dt_s
+        assert tc == pytest.approx(t_hit, rel=0.03), f"first contact {tc:.5f} s vs {t_hit:.5f} s"
+
+
+def test_solver_trouble_is_reported_not_written(baseline):
+    """A penetration limit below what the impact needs must raise ConvergenceError with t."""
+    p = baseline.replace(**{"solver.duration_s": 0.012, "solver.max_penetration_m": 1e-7})
+    with pytest.raises(ConvergenceError) as exc:
+        simulate(p)
+    assert "penetration" in str(exc.value) and exc.value.t > 0.007
