@@ -104,6 +104,37 @@ def print_summary(summ: dict, out: Path) -> None:
     con.print(f"run folder: {out}")
 
 
+def _drop_profile(p, maneuver, nz, roll_rate, yaw_rate, pitch_rate, lateral_g):
+    """The casing motion of a ``drop`` run: a maneuver file, the quick flags, or fixed base."""
+    from .maneuver import ManeuverProfile
+    from .profiles_io import load_maneuver_toml, quick_profile
+
+    quick = {
+        "--roll-rate": roll_rate,
+        "--yaw-rate": yaw_rate,
+        "--pitch-rate": pitch_rate,
+        "--lateral-g": lateral_g,
+    }
+    given = [k for k, v in quick.items() if v is not None]
+    dur = p.solver.duration_s
+    if maneuver is not None:
+        if given or nz is not None:
+            flags = ", ".join(given or ["--nz"])
+            raise ConfigError(f"--maneuver {maneuver}: cannot be combined with {flags}")
+        return load_maneuver_toml(maneuver, {"duration_s": max(dur, 1e-3)})
+    if given:
+        return quick_profile(
+            nz=p.load.load_factor if nz is None else nz,
+            roll_rate=roll_rate or 0.0,
+            yaw_rate=yaw_rate or 0.0,
+            pitch_rate=pitch_rate or 0.0,
+            lateral_g=lateral_g or 0.0,
+            duration_s=dur,
+            gravity=p.load.gravity_m_s2,
+        )
+    return ManeuverProfile.fixed_base(p.load.load_factor, p.load.gravity_m_s2, dur)
+
+
 @app.command()
 def drop(
     params: ParamsOpt = None,
@@ -111,12 +142,26 @@ def drop(
     mu: Annotated[float | None, typer.Option(help="Friction coefficient, -.")] = None,
     duration: Annotated[float | None, typer.Option(help="Simulated time after release, s.")] = None,
     dt: Annotated[float | None, typer.Option(help="Time step, s.")] = None,
-    nz: Annotated[float | None, typer.Option(help="Load factor n (fixed base), -.")] = None,
+    maneuver: Annotated[
+        str | None,
+        typer.Option(
+            help="Idealised maneuver: a TOML file or a shipped name (ideal_turn_3g_yaw1)."
+        ),
+    ] = None,
+    nz: Annotated[float | None, typer.Option(help="Load factor n (f_z = n g), -.")] = None,
+    roll_rate: Annotated[float | None, typer.Option(help="Constant roll rate w_x, rad/s.")] = None,
+    pitch_rate: Annotated[
+        float | None, typer.Option(help="Constant pitch rate w_y, rad/s.")
+    ] = None,
+    yaw_rate: Annotated[float | None, typer.Option(help="Constant yaw rate w_z, rad/s.")] = None,
+    lateral_g: Annotated[float | None, typer.Option(help="Lateral specific force f_y, g.")] = None,
     out: OutOpt = None,
     overwrite: Annotated[bool, typer.Option(help="Replace an existing run folder.")] = False,
     figures: Annotated[bool, typer.Option(help="Write PNG figures.")] = True,
 ) -> None:
-    """Drop the rotor onto its touchdown bearings (AMB failure at t = 0) and write a run folder."""
+    """Drop the rotor onto its touchdown bearings (AMB failure at t = 0) and write a run folder.
+
+    The casing is fixed (n = 1) unless a maneuver file or quick flags say otherwise."""
     from .results import write_run
     from .solver import simulate
 
@@ -130,14 +175,32 @@ def drop(
             "load.load_factor": nz,
         },
     )
+    profile = _drop_profile(p, maneuver, nz, roll_rate, yaw_rate, pitch_rate, lateral_g)
     out = out or _default_out("drop")
     if out.exists() and not overwrite:
         raise DropSimError(f"{out}: run folder exists (use --overwrite to replace it)")
     prog, cb = _progress("drop")
     with prog:
-        result = simulate(p, progress=cb)
+        result = simulate(p, profile, progress=cb)
     folder, summ = write_run(result, out, figures=figures, overwrite=overwrite)
     print_summary(summ, folder)
+
+
+@app.command("maneuvers")
+def list_maneuvers() -> None:
+    """List the shipped maneuvers: JSBSim scripts (for fly) and idealised profiles (for drop)."""
+    from .profiles_io import shipped_maneuvers
+
+    typer.echo("Idealised casing-motion profiles (drop-sim drop --maneuver NAME):")
+    for name in shipped_maneuvers():
+        typer.echo(f"  {name}")
+    try:
+        from .flight import list_maneuvers as flights
+    except ImportError:  # pragma: no cover - flight adapter not installed
+        return
+    typer.echo("JSBSim scripts (drop-sim fly NAME):")
+    for name in flights():
+        typer.echo(f"  {name}")
 
 
 @app.command()

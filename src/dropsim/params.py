@@ -22,6 +22,7 @@ from .errors import ConfigError
 BASELINE_NAME = "paper_baseline.toml"
 
 _INITIAL_STATES = ("free_orbit", "amb_orbit", "rest")
+REFERENCE_POINTS = ("mass_centre", "tdb_midspan", "node0")
 
 
 @dataclass(frozen=True)
@@ -95,6 +96,7 @@ class ContactParams:
 class LoadParams:
     gravity_m_s2: float
     load_factor: float
+    reference_point: str
 
 
 @dataclass(frozen=True)
@@ -307,6 +309,13 @@ def _cross_checks(p: Params, source: str) -> None:
         )
     if not 0.0 < p.contact.restitution <= 1.0:
         raise _fail(source, "contact.restitution", p.contact.restitution, "must be in (0, 1]")
+    if p.load.reference_point not in REFERENCE_POINTS:
+        raise _fail(
+            source,
+            "load.reference_point",
+            p.load.reference_point,
+            f"must be one of {list(REFERENCE_POINTS)}",
+        )
     if p.initial.state not in _INITIAL_STATES:
         raise _fail(
             source, "initial.state", p.initial.state, f"must be one of {list(_INITIAL_STATES)}"

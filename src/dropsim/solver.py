@@ -20,9 +20,11 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import _kernels as kern
+from . import maneuver_terms as mt
 from .errors import ConvergenceError
 from .maneuver import ManeuverProfile
 from .params import Params
+from .rotor import section_properties
 from .system import SystemModel, build_system
 
 _STATUS_TEXT = {
@@ -56,20 +58,117 @@ class LoadModel:
     labels: tuple[str, ...] = ()
 
 
-def specific_force_loads(system: SystemModel, profile: ManeuverProfile, t_grid) -> LoadModel:
-    """Translational/gravity load only: F = -M (f_y e_y + f_z e_z) on every mass."""
-    res = profile.resample(t_grid)
-    F = np.vstack([system.specific_force_load("y"), system.specific_force_load("z")])
+def reference_x(system: SystemModel) -> float:
+    """Axial position of O_B on the rotor axis, m from node 0 (``load.reference_point``)."""
+    ref = system.params.load.reference_point
+    if ref == "mass_centre":
+        return float(system.rotor.mass_centre_x)
+    if ref == "tdb_midspan":
+        return float(np.mean([b.x for b in system.bearings]))
+    return 0.0
+
+
+@dataclass(frozen=True)
+class ManeuverMatrices:
+    """Eq. 8 terms assembled on the system DOFs (built once per system):
+    F (nF, n) loads, C (nC, n, n), K (nK, n, n), in maneuver_terms' *_TERMS order."""
+
+    F: np.ndarray
+    C: np.ndarray
+    K: np.ndarray
+
+
+def assemble_maneuver_matrices(system: SystemModel) -> ManeuverMatrices:
+    """Apply the maneuver terms of ``maneuver_terms`` to every shaft element, disk, ring node
+    and ring spin equation by the same rule (element matrices scattered onto the DOFs)."""
+    p = system.params
+    r = system.rotor
     n = system.n_dof
-    return LoadModel(
-        F=F,
-        gridF=np.ascontiguousarray(res[:, 7:9]),
-        Cm=np.zeros((0, n, n)),
-        Km=np.zeros((0, n, n)),
-        gridC=np.zeros((t_grid.size, 0)),
-        gridK=np.zeros((t_grid.size, 0)),
-        labels=("fy", "fz"),
+    x0 = reference_x(system)
+    nC, nK, nF = len(mt.DAMPING_TERMS), len(mt.STIFFNESS_TERMS), len(mt.LOAD_TERMS)
+    F = np.zeros((nF, n))
+    C = np.zeros((nC, n, n))
+    K = np.zeros((nK, n, n))
+
+    def scatter(terms: mt.ElementTerms, dofs: np.ndarray) -> None:
+        ix = np.ix_(dofs, dofs)
+        for k in range(nC):
+            C[k][ix] += terms.C[k]
+        for k in range(nK):
+            K[k][ix] += terms.K[k]
+        F[:, dofs] += terms.F
+
+    rp = p.rotor
+    for e, L in enumerate(np.diff(r.node_x)):
+        area, inertia = section_properties(
+            rp.element_outer_diameters_mm[e] * 1e-3, rp.element_inner_diameters_mm[e] * 1e-3
+        )
+        terms = mt.shaft_element_terms(
+            rp.density_kg_m3, area, inertia, L, r.node_x[e] - x0, r.element_phi[e]
+        )
+        scatter(terms, np.arange(4 * e, 4 * e + 8))
+    for node, m, Id, Ip in zip(r.disk_nodes, r.disk_mass, r.disk_Id, r.disk_Ip, strict=True):
+        scatter(mt.disk_terms(m, Id, Ip, r.node_x[node] - x0), np.arange(4 * node, 4 * node + 4))
+    for b, brg in enumerate(system.bearings):
+        xb = brg.x - x0
+        scatter(mt.point_mass_terms(brg.m_inner, xb), np.array(system.inner_dofs(b)))
+        scatter(mt.point_mass_terms(brg.m_outer, xb), np.array(system.outer_dofs(b)))
+        F[:, system.spin_dof(b)] += mt.ring_spin_load_terms(brg.J_inner)
+    return ManeuverMatrices(F, C, K)
+
+
+def maneuver_loads(
+    system: SystemModel,
+    profile: ManeuverProfile,
+    t_grid: np.ndarray,
+    matrices: ManeuverMatrices | None = None,
+) -> tuple[LoadModel, np.ndarray, np.ndarray]:
+    """Everything the casing motion puts into the equations (Eq. 8), on the solver grid.
+
+    Returns the LoadModel of time-varying terms and the constant parts (C_const, K_const) to
+    add to the system matrices: a term whose time function is constant over the run goes
+    straight into the HHT effective matrix (exact, no iteration); terms whose function is
+    zero throughout are dropped. Fixed base: only the f_y, f_z loads remain.
+    """
+    mm = matrices or assemble_maneuver_matrices(system)
+    res = profile.resample(t_grid)
+    c, s, pl = mt.coefficients(
+        system.params.rotor.speed_rad_s, res[:, 0:3], res[:, 3:6], res[:, 6:9]
     )
+    n = system.n_dof
+    keep_f = [j for j in range(pl.shape[1]) if np.any(pl[:, j] != 0.0)]
+    C_const = np.zeros((n, n))
+    K_const = np.zeros((n, n))
+    Cv, gC, Kv, gK = [], [], [], []
+    for mats, coef, const, var, grid in ((mm.C, c, C_const, Cv, gC), (mm.K, s, K_const, Kv, gK)):
+        for j in range(coef.shape[1]):
+            col = coef[:, j]
+            if not np.any(col != 0.0):
+                continue
+            if np.all(col == col[0]):
+                const += col[0] * mats[j]
+            else:
+                var.append(mats[j])
+                grid.append(col)
+    ng = t_grid.size
+
+    def stack(mats: list, grid: list) -> tuple[np.ndarray, np.ndarray]:
+        if not mats:
+            return np.zeros((0, n, n)), np.zeros((ng, 0))
+        return np.ascontiguousarray(np.array(mats)), np.ascontiguousarray(np.column_stack(grid))
+
+    Cm, gridC = stack(Cv, gC)
+    Km, gridK = stack(Kv, gK)
+    loads = LoadModel(
+        F=np.ascontiguousarray(mm.F[keep_f]).reshape(len(keep_f), n),
+        gridF=np.ascontiguousarray(pl[:, keep_f]).reshape(ng, len(keep_f)),
+        Cm=Cm,
+        Km=Km,
+        gridC=gridC,
+        gridK=gridK,
+        labels=tuple(mt.LOAD_TERMS[j] for j in keep_f),
+    )
+    return loads, C_const, K_const
 
 
 def unbalance_orbit(system: SystemModel, mode: str) -> tuple[np.ndarray, np.ndarray]:
@@ -95,16 +194,19 @@ def unbalance_orbit(system: SystemModel, mode: str) -> tuple[np.ndarray, np.ndar
     return U.real.copy(), (1j * Om * U).real.copy()
 
 
-def static_reactions(system: SystemModel, load: np.ndarray) -> np.ndarray:
+def static_reactions(
+    system: SystemModel, load: np.ndarray, K_full: np.ndarray | None = None
+) -> np.ndarray:
     """Linear static reactions (N) of the rotor pinned at the TDB nodes under ``load`` (rotor
-    DOFs): force each support exerts on the rotor, rows (y, z) per bearing."""
+    DOFs): force each support exerts on the rotor, rows (y, z) per bearing. ``K_full``
+    (system DOFs) adds constant maneuver stiffness terms to the rotor's K."""
     r = system.rotor
     nr = r.n_dof
     cons = []
     for brg in system.bearings:
         cons += [4 * brg.node, 4 * brg.node + 1]
     free = np.setdiff1d(np.arange(nr), cons)
-    K = r.K
+    K = r.K if K_full is None else K_full[:nr, :nr]
     uf = np.linalg.solve(K[np.ix_(free, free)], load[free])
     reac = K[np.ix_(cons, free)] @ uf - load[cons]
     return reac.reshape(len(system.bearings), 2)
@@ -369,7 +471,9 @@ def integrate(
     )
 
 
-def initial_state(system: SystemModel, f0: np.ndarray, mode: str) -> tuple[np.ndarray, np.ndarray]:
+def initial_state(
+    system: SystemModel, f0: np.ndarray, mode: str, K_full: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray]:
     """State at the AMB release: rotor on its unbalance orbit (``mode``), rings in static
     equilibrium under their own share of the load ``f0`` (no contact yet), rings not spinning."""
     n = system.n_dof
@@ -379,7 +483,8 @@ def initial_state(system: SystemModel, f0: np.ndarray, mode: str) -> tuple[np.nd
     u0[: system.n_rotor] = ur
     v0[: system.n_rotor] = vr
     ring = np.arange(system.n_rotor, n - len(system.bearings))
-    u0[ring] = np.linalg.solve(system.K[np.ix_(ring, ring)], f0[ring])
+    K = system.K if K_full is None else K_full
+    u0[ring] = np.linalg.solve(K[np.ix_(ring, ring)], f0[ring])
     return u0, v0
 
 
@@ -388,7 +493,6 @@ def simulate(
     profile: ManeuverProfile | None = None,
     *,
     system: SystemModel | None = None,
-    loads: LoadModel | None = None,
     progress: ProgressFn | None = None,
     chunk_steps: int = 2000,
 ) -> DropResult:
@@ -402,17 +506,18 @@ def simulate(
             params.load.load_factor, params.load.gravity_m_s2, sp.duration_s
         )
     t_grid = np.arange(n_steps + 1) * dt
-    loads = loads or specific_force_loads(system, profile, t_grid)
+    loads, C_const, K_const = maneuver_loads(system, profile, t_grid)
     spin = params.rotor.speed_rad_s
     S = system.contact_dofs.reshape(-1)
     bp = bearing_param_rows(system)
     Fb = np.vstack([loads.F, system.unbalance_cos, system.unbalance_sin])
     f0 = loads.gridF[0] @ loads.F
-    u0, v0 = initial_state(system, f0, params.initial.state)
+    K_eff = system.K + K_const
+    u0, v0 = initial_state(system, f0, params.initial.state, K_eff)
     raw = integrate(
         system.M,
-        system.C + spin * system.G,
-        system.K,
+        system.C + spin * system.G + C_const,
+        K_eff,
         Fb,
         loads.gridF,
         S,
@@ -453,5 +558,5 @@ def simulate(
         newton_iterations=raw.newton_iterations,
         substep_retries=raw.substep_retries,
         wall_s=raw.wall_s,
-        static_reactions_N=static_reactions(system, f0[: system.n_rotor]),
+        static_reactions_N=static_reactions(system, f0[: system.n_rotor], K_eff),
     )
