@@ -186,6 +186,154 @@ def drop(
     print_summary(summ, folder)
 
 
+def _flight_extra(record) -> dict:
+    """Flight facts for summary.json at the failure instant (SI, angles in rad and deg)."""
+    import numpy as np
+
+    f = record.frame
+    t = f["t_s"].to_numpy()
+
+    def at(col: str) -> float:
+        return float(np.interp(record.fail_at_s, t, f[col].to_numpy()))
+
+    return {
+        "flight": {
+            "script": str(record.script),
+            "installation": str(record.installation.source),
+            "fail_at_s": record.fail_at_s,
+            "flight_duration_s": float(t[-1]),
+            "jsbsim_dt_s": record.dt_s,
+            "at_failure": {
+                "nz_g": at("nz_g"),
+                "mach": at("mach"),
+                "altitude_m": at("altitude_m"),
+                "bank_deg": float(np.degrees(at("phi_rad"))),
+                "pitch_deg": float(np.degrees(at("theta_rad"))),
+                "sideslip_deg": float(np.degrees(at("sideslip_rad"))),
+                "w_B_rad_s": [at("wx"), at("wy"), at("wz")],
+                "f_B_m_s2": [at("fx"), at("fy"), at("fz")],
+            },
+        }
+    }
+
+
+def _run_profile_drop(p, profile, out, overwrite, figures, extra=None, extra_files=None):
+    from .results import write_run
+    from .solver import simulate
+
+    prog, cb = _progress("drop")
+    with prog:
+        result = simulate(p, profile, progress=cb)
+    folder, summ = write_run(
+        result,
+        out,
+        figures=figures,
+        overwrite=overwrite,
+        extra_summary=extra,
+        extra_files=extra_files,
+    )
+    print_summary(summ, folder)
+    return folder, summ
+
+
+@app.command()
+def fly(
+    script: Annotated[
+        str, typer.Argument(help="JSBSim script: a shipped name (turn_3g.xml) or a path.")
+    ],
+    fail_at: Annotated[
+        float | None,
+        typer.Option(help="AMB failure time in the flight, s (default: the script's)."),
+    ] = None,
+    duration: Annotated[float, typer.Option(help="Simulated drop after the failure, s.")] = 1.0,
+    params: ParamsOpt = None,
+    installation: Annotated[
+        Path | None,
+        typer.Option(help="Engine installation TOML (default: aircraft/f16_engine.toml)."),
+    ] = None,
+    out: OutOpt = None,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing run folder.")] = False,
+    figures: Annotated[bool, typer.Option(help="Write PNG figures.")] = True,
+) -> None:
+    """Fly a maneuver with JSBSim, fail the AMB in flight, drop the rotor, write a run folder.
+
+    Until the failure the rotor is levitated at the bearing centres (on its unbalance orbit);
+    from the failure on it feels the flown casing motion at the engine reference point."""
+    from .flight import fly as fly_script
+
+    p = _load(params, {"solver.duration_s": duration})
+    out = out or _default_out("fly")
+    if out.exists() and not overwrite:
+        raise DropSimError(f"{out}: run folder exists (use --overwrite to replace it)")
+    prog, cb = _progress("flight")
+    with prog:
+        record = fly_script(
+            script,
+            fail_at=fail_at,
+            duration_after_fail=duration,
+            installation=installation,
+            progress=lambda t, T: cb(t, T),
+        )
+    if record.installation.spin_direction != 1:
+        raise ConfigError(
+            f"{record.installation.source}: rotor.spin_direction = "
+            f"{record.installation.spin_direction}: only +1 (spin about +x_B) is modelled"
+        )
+    profile = record.drop_profile()
+
+    def flight_files(tmp: Path) -> None:
+        record.frame.to_parquet(tmp / "flight.parquet", index=False)
+        if figures:
+            from .plots import flight_figures
+
+            flight_figures(record.frame, record.fail_at_s, duration, tmp / "figures")
+
+    _run_profile_drop(p, profile, out, overwrite, figures, _flight_extra(record), flight_files)
+
+
+@app.command()
+def replay(
+    file: Annotated[
+        Path, typer.Argument(help="Recorded flight: canonical CSV/Parquet or JSBSim CSV.")
+    ],
+    fail_at: Annotated[
+        float | None, typer.Option(help="AMB failure time in the record, s (default: its start).")
+    ] = None,
+    duration: Annotated[
+        float | None, typer.Option(help="Simulated drop after the failure, s (default: params).")
+    ] = None,
+    mount_offset: Annotated[
+        str | None,
+        typer.Option(
+            help="Engine point from the CG in body axes (X fwd, Y right, Z down), m: x,y,z. "
+            "Needed for records at the CG."
+        ),
+    ] = None,
+    params: ParamsOpt = None,
+    out: OutOpt = None,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing run folder.")] = False,
+    figures: Annotated[bool, typer.Option(help="Write PNG figures.")] = True,
+) -> None:
+    """Drop the rotor under a recorded flight profile (resampled to the solver grid)."""
+    from .profiles_io import read_profile
+
+    offset = None
+    if mount_offset is not None:
+        try:
+            offset = [float(v) for v in mount_offset.split(",")]
+            if len(offset) != 3:
+                raise ValueError
+        except ValueError:
+            raise ConfigError(f"--mount-offset = {mount_offset!r}: expected x,y,z in m") from None
+    p = _load(params, {"solver.duration_s": duration})
+    out = out or _default_out("replay")
+    if out.exists() and not overwrite:
+        raise DropSimError(f"{out}: run folder exists (use --overwrite to replace it)")
+    profile = read_profile(file, fail_at=fail_at, mount_offset_m=offset)
+    extra = {"replay": {"file": str(file), "fail_at_s": fail_at}}
+    _run_profile_drop(p, profile, out, overwrite, figures, extra)
+
+
 @app.command("maneuvers")
 def list_maneuvers() -> None:
     """List the shipped maneuvers: JSBSim scripts (for fly) and idealised profiles (for drop)."""

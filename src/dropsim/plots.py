@@ -146,3 +146,58 @@ def campbell_figure(speeds_rpm, mode_sets, criticals, path: Path) -> Path:
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return Path(path)
+
+
+def flight_figures(frame, fail_at_s: float, drop_s: float, folder: Path) -> list[Path]:
+    """Flight history (load factor, body rates, attitude, altitude and Mach) with the AMB
+    failure instant and the simulated drop window marked."""
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    t = frame["t_s"].to_numpy()
+    fig, axes = plt.subplots(4, 1, figsize=(8, 10), sharex=True)
+    axes[0].plot(t, frame["nz_g"], lw=0.9, label="Nz (JSBSim)")
+    axes[0].set_ylabel("load factor Nz (g)")
+    for col, lab in (("p_rad_s", "p"), ("q_rad_s", "q"), ("r_rad_s", "r")):
+        axes[1].plot(t, frame[col], lw=0.9, label=lab)
+    axes[1].set_ylabel("body rate, inertial (rad/s)")
+    for col, lab in (
+        ("phi_rad", "bank phi"),
+        ("theta_rad", "pitch theta"),
+        ("psi_rad", "heading psi"),
+    ):
+        axes[2].plot(t, np.degrees(frame[col]), lw=0.9, label=lab)
+    axes[2].set_ylabel("attitude (deg)")
+    axes[3].plot(t, frame["altitude_m"], lw=0.9, color="tab:green", label="altitude")
+    axes[3].set_ylabel("altitude (m)")
+    ax2 = axes[3].twinx()
+    ax2.plot(t, frame["mach"], lw=0.9, color="tab:purple", label="Mach")
+    ax2.set_ylabel("Mach (-)")
+    axes[3].set_xlabel("flight time (s)")
+    for ax in axes:
+        ax.axvline(fail_at_s, color="r", lw=1.0, ls="--")
+        ax.axvspan(fail_at_s, fail_at_s + drop_s, color="r", alpha=0.08)
+        ax.legend(fontsize=7, loc="upper left")
+    axes[0].set_title(f"Flight (AMB failure at {fail_at_s:.2f} s, dashed; drop window shaded)")
+    fig.tight_layout()
+    path = folder / "flight.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    # the casing motion the rotor feels during the drop (frame B at the engine point)
+    m = (t >= fail_at_s - 0.5) & (t <= fail_at_s + drop_s + 0.5)
+    fig, axes = plt.subplots(2, 1, figsize=(8, 6), sharex=True)
+    for col in ("fx", "fy", "fz"):
+        axes[0].plot(t[m], frame[col][m], lw=0.9, label=col)
+    axes[0].set_ylabel("specific force at engine, B (m/s^2)")
+    for col in ("wx", "wy", "wz"):
+        axes[1].plot(t[m], frame[col][m], lw=0.9, label=col)
+    axes[1].set_ylabel("casing rate, B (rad/s)")
+    axes[1].set_xlabel("flight time (s)")
+    for ax in axes:
+        ax.axvline(fail_at_s, color="r", lw=1.0, ls="--")
+        ax.legend(fontsize=7)
+    axes[0].set_title("Casing motion around the failure (frame B)")
+    fig.tight_layout()
+    path2 = folder / "casing_motion.png"
+    fig.savefig(path2, dpi=110)
+    plt.close(fig)
+    return [path, path2]

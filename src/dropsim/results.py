@@ -22,6 +22,7 @@ import pandas as pd
 from . import __version__
 from .errors import DropSimError
 from .maneuver import ManeuverProfile
+from .profiles_io import write_profile
 from .solver import DropResult
 
 #: Whirl classification (per bearing, per time window). Documented thresholds:
@@ -256,7 +257,8 @@ def write_run(
 
     def fill(tmp: Path) -> None:
         response_frame(result).to_parquet(tmp / "response.parquet", index=False)
-        profile_frame(result.profile).to_parquet(tmp / "profile.parquet", index=False)
+        # canonical format (profiles_io), so `drop-sim replay profile.parquet` repeats the run
+        write_profile(result.profile, tmp / "profile.parquet")
         write_json(tmp / "summary.json", summ)
         if figures:
             from . import plots  # matplotlib only when figures are wanted
