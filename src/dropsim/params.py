@@ -68,6 +68,7 @@ class BearingParams:
     clearance_mm: float
     width_mm: float
     mass_kg: float
+    static_load_rating_N: float
 
 
 @dataclass(frozen=True)
@@ -156,6 +157,7 @@ _POSITIVE = {
     "bearings.clearance_mm",
     "bearings.width_mm",
     "bearings.mass_kg",
+    "bearings.static_load_rating_N",
     "support.k_in_N_m",
     "support.k_s_N_m",
     "contact.exponent",
