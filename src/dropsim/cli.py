@@ -107,7 +107,7 @@ def print_summary(summ: dict, out: Path) -> None:
 def _drop_profile(p, maneuver, nz, roll_rate, yaw_rate, pitch_rate, lateral_g):
     """The casing motion of a ``drop`` run: a maneuver file, the quick flags, or fixed base."""
     from .maneuver import ManeuverProfile
-    from .profiles_io import load_maneuver_toml, quick_profile
+    from .profiles_io import maneuver_for_run, quick_profile
 
     quick = {
         "--roll-rate": roll_rate,
@@ -121,7 +121,7 @@ def _drop_profile(p, maneuver, nz, roll_rate, yaw_rate, pitch_rate, lateral_g):
         if given or nz is not None:
             flags = ", ".join(given or ["--nz"])
             raise ConfigError(f"--maneuver {maneuver}: cannot be combined with {flags}")
-        return load_maneuver_toml(maneuver, {"duration_s": max(dur, 1e-3)})
+        return maneuver_for_run(maneuver, dur)
     if given:
         return quick_profile(
             nz=p.load.load_factor if nz is None else nz,
@@ -332,6 +332,50 @@ def replay(
     profile = read_profile(file, fail_at=fail_at, mount_offset_m=offset)
     extra = {"replay": {"file": str(file), "fail_at_s": fail_at}}
     _run_profile_drop(p, profile, out, overwrite, figures, extra)
+
+
+@app.command()
+def reproduce(
+    which: Annotated[str, typer.Argument(help="overload, roll, turn or all.")] = "all",
+    out: OutOpt = None,
+    workers: Annotated[int | None, typer.Option(help="Processes (default: all cores).")] = None,
+    duration: Annotated[float | None, typer.Option(help="Simulated time per case, s.")] = None,
+    params: ParamsOpt = None,
+    overwrite: Annotated[bool, typer.Option(help="Replace an existing folder.")] = False,
+) -> None:
+    """Reproduce the paper's studies: overload sweep, roll, turn. Writes CSVs, figures and a
+    REPORT.md putting the paper's numbers beside ours."""
+    from .results import atomic_run_folder
+    from .studies import CASES, STUDIES, run_cases, write_report
+
+    names = list(STUDIES) if which == "all" else [which]
+    if any(n not in CASES for n in names):
+        raise ConfigError(f"reproduce {which!r}: must be one of {', '.join(STUDIES)} or all")
+    if workers is not None and workers < 1:
+        raise ConfigError(f"--workers = {workers}: must be >= 1")
+    p = _load(params, {"solver.duration_s": duration})
+    out = out or _default_out("reproduce")
+    if out.exists() and not overwrite:
+        raise DropSimError(f"{out}: folder exists (use --overwrite to replace it)")
+    cases = [c for n in names for c in CASES[n]()]
+    ov = {"solver.duration_s": p.solver.duration_s}
+    cases = [
+        type(c)(c.study, c.key, c.label, c.profile, {**ov, **c.overrides}, c.info) for c in cases
+    ]
+    prog, cb = _progress(f"reproduce {which} ({len(cases)} drops)")
+    with prog:
+        flat = run_cases(cases, str(params) if params else None, workers, cb)
+    results = {n: [r for r in flat if r["case"].study == n] for n in names}
+    text = {}
+
+    def fill(tmp: Path) -> None:
+        text["report"] = write_report(
+            results, tmp, str(params) if params else None, p.solver.duration_s
+        )
+
+    folder = atomic_run_folder(out, fill, overwrite)
+    typer.echo(text["report"])
+    typer.echo(f"folder: {folder}")
 
 
 @app.command("maneuvers")

@@ -201,3 +201,179 @@ def flight_figures(frame, fail_at_s: float, drop_s: float, folder: Path) -> list
     fig.savefig(path2, dpi=110)
     plt.close(fig)
     return [path, path2]
+
+
+# ----------------------------------------------------------------------------- studies
+def _orbit_ax(ax, t, yz, clearance, title):
+    th = np.linspace(0, 2 * np.pi, 361)
+    c = clearance * 1e3
+    ax.plot(c * np.cos(th), c * np.sin(th), "k--", lw=0.8)
+    ax.plot(yz[:, 0] * 1e3, yz[:, 1] * 1e3, lw=0.4)
+    ax.set_aspect("equal")
+    lim = 1.15 * max(c, np.abs(yz).max() * 1e3)
+    ax.set_xlim(-lim, lim)
+    ax.set_ylim(-lim, lim)
+    ax.set_title(title, fontsize=8)
+    ax.set_xlabel("y (mm)", fontsize=7)
+    ax.set_ylabel("z (mm)", fontsize=7)
+    ax.tick_params(labelsize=6)
+
+
+def study_orbits(results: list[dict], path: Path, title: str) -> Path:
+    """Journal orbits, one row per case, one column per bearing."""
+    nb = len(results[0]["names"])
+    fig, axes = plt.subplots(
+        nb, len(results), figsize=(2.6 * len(results), 2.7 * nb), squeeze=False
+    )
+    for i, res in enumerate(results):
+        for b in range(nb):
+            pk = res["summary"]["bearings"][b]["peak_normal_force_N"]
+            _orbit_ax(
+                axes[b, i],
+                res["t"],
+                res["journal"][:, b, :],
+                res["clearance"][b],
+                f"{res['case'].label}\n{res['names'][b]}, peak {pk:.0f} N",
+            )
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def study_histories(results: list[dict], path: Path, what: str, title: str) -> Path:
+    """Time histories per case (rows): journal z (mm) or contact force Fn (N), both TDBs."""
+    fig, axes = plt.subplots(
+        len(results), 1, figsize=(8, 1.9 * len(results)), sharex=True, squeeze=False
+    )
+    for i, res in enumerate(results):
+        ax = axes[i, 0]
+        for b, name in enumerate(res["names"]):
+            if what == "z":
+                ax.plot(res["t"], res["journal"][:, b, 1] * 1e3, lw=0.6, label=f"{name} z")
+            else:
+                ax.plot(res["t"], res["Fn"][:, b], lw=0.6, label=name)
+        ax.set_ylabel("z (mm)" if what == "z" else "Fn (N)", fontsize=8)
+        ax.set_title(res["case"].label, fontsize=8)
+        ax.legend(fontsize=6, loc="upper right")
+    axes[-1, 0].set_xlabel("t (s)")
+    fig.suptitle(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def overload_bifurcation(results: list[dict], path: Path) -> Path:
+    """Fig. 8 style: every impact peak of each run against the overload label, both TDBs."""
+    fig, ax = plt.subplots(figsize=(8, 5))
+    marks = ("o", "s")
+    for b in range(len(results[0]["names"])):
+        for res in results:
+            k = int(res["case"].key[1:])
+            pk = res["impacts"][b]
+            ax.plot(
+                np.full(pk.size, k + (b - 0.5) * 0.18),
+                pk,
+                marks[b],
+                ms=1.5,
+                alpha=0.35,
+                color=f"C{b}",
+            )
+        ks = [int(r["case"].key[1:]) for r in results]
+        mx = [r["summary"]["bearings"][b]["peak_normal_force_N"] for r in results]
+        ax.plot(
+            ks,
+            mx,
+            "-",
+            marker=marks[b],
+            color=f"C{b}",
+            lw=1.2,
+            ms=4,
+            label=f"{results[0]['names'][b]} maximum",
+        )
+    ax.set_xlabel("paper's overload label k (g); load factor n = 1 + k")
+    ax.set_ylabel("impact peaks of Fn (N)")
+    ax.set_title("Contact-force peaks against overload (cf. paper Fig. 8)")
+    ax.set_xticks(range(-9, 10))
+    ax.legend()
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def whirl_stages(res: dict, path: Path) -> Path:
+    """Fig. 10 style: orbit slices over three stages and the whirl-ratio history."""
+    t = res["t"]
+    T = t[-1]
+    stages = ((0.0, T / 10), (T / 10, T / 3), (T / 3, T))
+    fig = plt.figure(figsize=(11, 7))
+    for b, name in enumerate(res["names"]):
+        for i, (t0, t1) in enumerate(stages):
+            ax = fig.add_subplot(3, 3, 3 * b + i + 1)
+            m = (t >= t0) & (t <= t1)
+            _orbit_ax(
+                ax,
+                t[m],
+                res["journal"][m, b, :],
+                res["clearance"][b],
+                f"{name}: {t0:.2f}–{t1:.2f} s",
+            )
+    ax = fig.add_subplot(3, 1, 3)
+    for b, name in enumerate(res["names"]):
+        w = res["summary"]["bearings"][b]["whirl"]
+        tc = [0.5 * (x["t_start_s"] + x["t_end_s"]) for x in w]
+        ax.step(tc, [x["whirl_ratio"] for x in w], where="mid", label=name)
+    ax.axhline(0.0, color="k", lw=0.6)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("whirl ratio (-)\n(<0 backward)")
+    ax.legend(fontsize=7)
+    fig.suptitle(f"{res['case'].label}: stages of the drop (cf. paper Fig. 10)", fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def peaks_bar(results: list[dict], paper: dict[str, float], path: Path) -> Path:
+    """Fig. 13 style: peak contact force per case and bearing, with the paper's values."""
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    labels = [r["case"].label for r in results]
+    x = np.arange(len(results))
+    nb = len(results[0]["names"])
+    wbar = 0.8 / (nb + 1)
+    for b in range(nb):
+        vals = [r["summary"]["bearings"][b]["peak_normal_force_N"] for r in results]
+        ax.bar(x + (b - nb / 2) * wbar, vals, wbar, label=f"ours, {results[0]['names'][b]}")
+    pv = [paper.get(lab, np.nan) for lab in labels]
+    ax.bar(x + (nb / 2) * wbar, pv, wbar, color="0.6", label="paper (max of both TDBs)")
+    ax.set_xticks(x)
+    ax.set_xticklabels(labels, fontsize=8)
+    ax.set_ylabel("peak normal contact force (N)")
+    ax.set_title("Peak contact force by case (cf. paper Fig. 13)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)
+
+
+def transient_figure(res: dict, path: Path) -> Path:
+    """Fig. 11 style: the maneuver input (f_y, w_z) and the contact-force response."""
+    fig, axes = plt.subplots(2, 1, figsize=(8, 5.5), sharex=True)
+    axes[0].plot(res["profile_t"], res["profile_f"][:, 1] / 9.80665, label="f_y (g)")
+    axes[0].plot(res["profile_t"], res["profile_w"][:, 2], label="w_z (rad/s)")
+    axes[0].set_ylabel("input")
+    axes[0].legend(fontsize=8)
+    for b, name in enumerate(res["names"]):
+        axes[1].plot(res["t"], res["Fn"][:, b], lw=0.6, label=name)
+    axes[1].set_ylabel("Fn (N)")
+    axes[1].set_xlabel("t (s)")
+    axes[1].legend(fontsize=8)
+    axes[0].set_title(f"{res['case'].label} (cf. paper Fig. 11)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return Path(path)

@@ -437,6 +437,15 @@ def load_maneuver_toml(
     return _build(_parse_description(tree, source, default_name=file.stem))
 
 
+def maneuver_for_run(name: str | os.PathLike[str], duration_s: float) -> ManeuverProfile:
+    """An idealised maneuver covering at least ``duration_s``: a file shorter than the run is
+    extended by a final hold; a longer one is kept whole (the solver reads what it needs)."""
+    prof = load_maneuver_toml(name)
+    if prof.t[-1] < duration_s:
+        prof = load_maneuver_toml(name, {"duration_s": duration_s})
+    return prof
+
+
 def quick_profile(
     nz: float = 1.0,
     roll_rate: float = 0.0,
