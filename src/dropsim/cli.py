@@ -203,6 +203,9 @@ def _flight_extra(record) -> dict:
             "fail_at_s": record.fail_at_s,
             "flight_duration_s": float(t[-1]),
             "jsbsim_dt_s": record.dt_s,
+            # engine reference point from the CG, body axes (X fwd, Y right, Z down), m: what
+            # `drop-sim replay --mount-offset` needs for a record at the CG
+            "mount_offset_m": [float(v) for v in record.mount_offset_m()],
             "at_failure": {
                 "nz_g": at("nz_g"),
                 "mach": at("mach"),
@@ -251,6 +254,10 @@ def fly(
         Path | None,
         typer.Option(help="Engine installation TOML (default: aircraft/f16_engine.toml)."),
     ] = None,
+    jsbsim_csv: Annotated[
+        Path | None,
+        typer.Option(help="Also have JSBSim write its own CSV output of the flight here."),
+    ] = None,
     out: OutOpt = None,
     overwrite: Annotated[bool, typer.Option(help="Replace an existing run folder.")] = False,
     figures: Annotated[bool, typer.Option(help="Write PNG figures.")] = True,
@@ -260,24 +267,29 @@ def fly(
     Until the failure the rotor is levitated at the bearing centres (on its unbalance orbit);
     from the failure on it feels the flown casing motion at the engine reference point."""
     from .flight import fly as fly_script
+    from .flight import plan_flight
 
     p = _load(params, {"solver.duration_s": duration})
     out = out or _default_out("fly")
     if out.exists() and not overwrite:
         raise DropSimError(f"{out}: run folder exists (use --overwrite to replace it)")
+    # script, installation and failure time are checked before the progress bar starts, so
+    # their errors stay one line on stderr
+    plan = plan_flight(script, fail_at, duration, installation)
+    if plan.installation.spin_direction != 1:
+        raise ConfigError(
+            f"{plan.installation.source}: rotor.spin_direction = "
+            f"{plan.installation.spin_direction}: only +1 (spin about +x_B) is modelled"
+        )
     prog, cb = _progress("flight")
     with prog:
         record = fly_script(
-            script,
-            fail_at=fail_at,
+            plan.script,
+            fail_at=plan.fail_at_s,
             duration_after_fail=duration,
             installation=installation,
             progress=lambda t, T: cb(t, T),
-        )
-    if record.installation.spin_direction != 1:
-        raise ConfigError(
-            f"{record.installation.source}: rotor.spin_direction = "
-            f"{record.installation.spin_direction}: only +1 (spin about +x_B) is modelled"
+            jsbsim_csv=jsbsim_csv,
         )
     profile = record.drop_profile()
 
@@ -314,7 +326,11 @@ def replay(
     overwrite: Annotated[bool, typer.Option(help="Replace an existing run folder.")] = False,
     figures: Annotated[bool, typer.Option(help="Write PNG figures.")] = True,
 ) -> None:
-    """Drop the rotor under a recorded flight profile (resampled to the solver grid)."""
+    """Drop the rotor under a recorded flight profile (resampled to the solver grid).
+
+    JSBSim's own CSV output begins with the untrimmed state at t = 0; give --fail-at inside
+    the flight. For records at the CG, --mount-offset is the engine reference point from the
+    CG (summary.json of a fly run gives it as flight.mount_offset_m)."""
     from .profiles_io import read_profile
 
     offset = None

@@ -33,6 +33,24 @@ Z down); rates and angular accelerations are inertial (``velocities/{p,q,r}i-rad
 ``forces/fb{x,y,z}-total-lbs`` and ``inertia/mass-slugs``, not from the one-frame-stale
 ``accelerations/N*``. The specific force at the engine reference point is
 ``f_O = f_CG + w_dot x r + w x (w x r)`` (``dropsim.maneuver.engine_point_specific_force``).
+
+JSBSim's own CSV of the same flight (``fly(..., jsbsim_csv=PATH)``): an ``<output type="CSV">``
+directive (``FGFDMExec.set_output_directive``, loaded before ``run_ic``, which opens the file)
+with the groups ``JSBSIM_CSV_GROUPS`` (``<rates>``: ``P (deg/s)``, ``P dot (deg/s^2)``,
+``P_{inertial} (deg/s)``; ``<velocities>``: ``BodyAccel_X/Y/Z``, ft/s^2, the specific force at
+the CG; ``<position>``: ``Phi/Theta/Psi (deg)``, ``Alpha/Beta (deg)``; ``<forces>``;
+``<massprops>``: ``Mass`` (slugs) and ``X_{cg}, Y_{cg}, Z_{cg}`` (in, structural frame)) plus
+the columns ``JSBSIM_CSV_PROPERTIES``, at the flight's rate ``1/dt`` (JSBSim caps output at
+1000 Hz; below dt = 1 ms it writes every ``round(1 ms / dt)``-th frame). The name is absolute,
+so nothing lands in the working folder; JSBSim writes into a hidden temporary sibling that is
+renamed to PATH when the flight has flown (a failed flight leaves nothing). Its rows are the
+property values after each ``run()``, one per frame, exactly the rows of ``FlightRecord.frame``
+(same ``Time``, values to JSBSim's printed precision: 16 digits, ``Time`` and a few groups 10),
+plus one leading row at t = 0 written by ``run_ic`` before the script's trim.
+``dropsim.profiles_io.read_profile`` reads it back (body axes at the CG); the engine offset it
+needs, ``mount_offset_m``, is ``FlightRecord.mount_offset_m()`` (the ``r_eng_{x,y,z}_body_m``
+columns of ``flight.parquet``), or from the CSV's own CG columns and the installation file:
+``Installation.offset_from_cg_m``.
 """
 
 from __future__ import annotations
@@ -40,6 +58,7 @@ from __future__ import annotations
 import hashlib
 import math
 import os
+import secrets
 import shutil
 import tempfile
 import tomllib
@@ -103,6 +122,20 @@ _PROPERTY_TABLE: tuple[tuple[str, str, float], ...] = (
     ("dropsim/engine-accel/y-fps2", "accel_eng_y_body_m_s2", FT_TO_M),
     ("dropsim/engine-accel/z-fps2", "accel_eng_z_body_m_s2", FT_TO_M),
 )
+
+#: ``<output>`` groups of JSBSim's own CSV (``fly(..., jsbsim_csv=...)``): what
+#: ``profiles_io``'s JSBSim reader needs (rates, velocities, position) plus forces and mass
+#: properties, so the record can be checked and moved to the engine point on its own.
+JSBSIM_CSV_GROUPS = ("rates", "velocities", "forces", "position", "massprops")
+#: Extra ``<property>`` columns of that CSV: (JSBSim property, caption).
+JSBSIM_CSV_PROPERTIES: tuple[tuple[str, str], ...] = (
+    ("accelerations/Nz", "Nz (g)"),
+    ("velocities/mach", "Mach"),
+    ("dropsim/engine-accel/x-fps2", "Engine accel X (ft/s^2)"),
+    ("dropsim/engine-accel/y-fps2", "Engine accel Y (ft/s^2)"),
+    ("dropsim/engine-accel/z-fps2", "Engine accel Z (ft/s^2)"),
+)
+_JSBSIM_MAX_OUTPUT_HZ = 1000.0  # FGOutputType::SetRateHz clamps the rate to this
 
 #: The script property holding the default AMB-failure time (s).
 FAIL_TIME_PROPERTY = "dropsim/fail-time-s"
@@ -186,6 +219,17 @@ class Installation:
     body_to_base: np.ndarray  # (3, 3), v_B = body_to_base @ v_body
     spin_direction: int  # +1: Omega about +x_B, -1: about -x_B
     source: Path
+
+    def offset_from_cg_m(self, cg_struct_m) -> np.ndarray:
+        """The engine reference point from the CG in body axes (X fwd, Y right, Z down), m:
+        the ``mount_offset_m`` of ``profiles_io.read_profile`` for records at the CG.
+
+        ``cg_struct_m`` is the CG in the structural frame (X aft, Y right, Z up), m, shape
+        (3,) or (n, 3): JSBSim's ``inertia/cg-{x,y,z}-in`` or its CSV's ``X_{cg}, Y_{cg},
+        Z_{cg}`` columns (inches) times 0.0254.
+        """
+        ref = np.asarray(self.reference_point_in, dtype=float) * IN_TO_M
+        return (ref - np.asarray(cg_struct_m, dtype=float)) * np.array([-1.0, 1.0, -1.0])
 
 
 _INSTALLATION_KEYS = {
@@ -501,24 +545,44 @@ class FlightRecord:
     script: Path
     installation: Installation
     dt_s: float
+    jsbsim_csv: Path | None = None  # JSBSim's own CSV of this flight, when asked for
 
     def drop_profile(self) -> ManeuverProfile:
         """The profile from the AMB failure on, time re-zeroed at the failure."""
         return self.profile.shifted(self.fail_at_s)
 
+    def mount_offset_m(self, t: float | None = None) -> np.ndarray:
+        """The engine reference point from the CG in body axes (X fwd, Y right, Z down), m,
+        at flight time ``t`` (default: the failure): what ``drop-sim replay --mount-offset``
+        needs for this flight's JSBSim CSV. It follows the CG as fuel burns (the
+        ``r_eng_{x,y,z}_body_m`` columns of the frame); over a 1 s drop it moves by far less
+        than a millimetre."""
+        t = self.fail_at_s if t is None else float(t)
+        ts = self.frame["t_s"].to_numpy()
+        return np.array([np.interp(t, ts, self.frame[f"r_eng_{a}_body_m"]) for a in "xyz"])
 
-def fly(
+
+@dataclass(frozen=True)
+class FlightPlan:
+    """What ``fly`` will fly, checked before anything runs (``plan_flight``)."""
+
+    script: Path
+    installation: Installation
+    fail_at_s: float
+    t_total_s: float
+
+
+def plan_flight(
     script: str | Path,
     fail_at: float | None = None,
     duration_after_fail: float = 1.0,
     installation: Path | None = None,
-    progress: Callable[[float, float], None] | None = None,
-) -> FlightRecord:
-    """Fly a JSBSim maneuver script and return the flight and its profile in frame B.
+) -> FlightPlan:
+    """Resolve the script and the installation and check the failure time, without flying.
 
-    ``fail_at`` overrides the script's declared ``dropsim/fail-time-s``; the flight runs to
-    the script's end and at least to ``fail_at + duration_after_fail`` (beyond the script's
-    end the autopilot holds its last modes). ``progress(t, t_total)`` is called as it flies.
+    ``fly`` starts with this; a caller that shows progress can call it first, so that a
+    missing script or a failure time outside the flight (``FlightError``) or a bad
+    installation file (``ConfigError``) is reported before any progress display starts.
     """
     path = resolve_script(script)
     inst = load_installation(installation)
@@ -535,24 +599,81 @@ def fly(
         )
     if not (math.isfinite(duration_after_fail) and duration_after_fail >= 0.0):
         raise FlightError(f"duration after failure must be >= 0 s, not {duration_after_fail}")
-    t_total = max(end, fail_at + duration_after_fail)
+    return FlightPlan(path, inst, fail_at, max(end, fail_at + duration_after_fail))
+
+
+def fly(
+    script: str | Path,
+    fail_at: float | None = None,
+    duration_after_fail: float = 1.0,
+    installation: Path | None = None,
+    progress: Callable[[float, float], None] | None = None,
+    jsbsim_csv: str | os.PathLike[str] | None = None,
+) -> FlightRecord:
+    """Fly a JSBSim maneuver script and return the flight and its profile in frame B.
+
+    ``fail_at`` overrides the script's declared ``dropsim/fail-time-s``; the flight runs to
+    the script's end and at least to ``fail_at + duration_after_fail`` (beyond the script's
+    end the autopilot holds its last modes). ``progress(t, t_total)`` is called as it flies.
+    ``jsbsim_csv``: also have JSBSim write its own CSV output of this flight there (module
+    docstring); replay it with ``drop-sim replay PATH --fail-at T --mount-offset x,y,z``,
+    the offset being ``FlightRecord.mount_offset_m()``.
+    """
+    plan = plan_flight(script, fail_at, duration_after_fail, installation)
+    path, inst, fail_at, t_total = plan.script, plan.installation, plan.fail_at_s, plan.t_total_s
+    csv_path = _csv_target(jsbsim_csv)
     root = build_model_root(installation=installation)
 
     logger = _CaptureLogger()
     previous = jsbsim.get_logger()
     jsbsim.set_logger(logger)
+    tmp_csv: Path | None = None
     try:
-        table, dt = _run(path, root, t_total, logger, progress)
+        with tempfile.TemporaryDirectory(prefix="dropsim-jsbsim-") as scratch:
+            if csv_path is not None:
+                # JSBSim creates it (so it gets the usual permissions, not mkstemp's 0600)
+                token = secrets.token_hex(6)
+                tmp_csv = csv_path.with_name(f".{csv_path.name}.{token}.tmp")
+            table, dt = _run(path, root, t_total, logger, progress, tmp_csv, Path(scratch))
+        frame = _frame_from_table(table, inst)
+        if fail_at < frame["t_s"].iloc[0]:
+            raise FlightError(
+                f"{path.name}: failure time {fail_at:g} s before the first recorded frame "
+                f"({frame['t_s'].iloc[0]:.4f} s)"
+            )
+        profile = _profile_from_frame(frame, path.stem)
+        if tmp_csv is not None and csv_path is not None:
+            os.replace(tmp_csv, csv_path)
+            tmp_csv = None
     finally:
         jsbsim.set_logger(previous)
-    frame = _frame_from_table(table, inst)
-    if fail_at < frame["t_s"].iloc[0]:
-        raise FlightError(
-            f"{path.name}: failure time {fail_at:g} s before the first recorded frame "
-            f"({frame['t_s'].iloc[0]:.4f} s)"
-        )
-    profile = _profile_from_frame(frame, path.stem)
-    return FlightRecord(frame, profile, fail_at, path, inst, dt)
+        if tmp_csv is not None:
+            tmp_csv.unlink(missing_ok=True)
+    return FlightRecord(frame, profile, fail_at, path, inst, dt, csv_path)
+
+
+def _csv_target(jsbsim_csv: str | os.PathLike[str] | None) -> Path | None:
+    """The absolute path JSBSim's CSV goes to (its folder created), or None."""
+    if jsbsim_csv is None:
+        return None
+    target = Path(os.path.abspath(Path(jsbsim_csv).expanduser()))
+    if target.is_dir():
+        raise FlightError(f"{target}: JSBSim CSV output: is a folder, give a file name")
+    try:
+        target.parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise FlightError(f"{target}: JSBSim CSV output: cannot create its folder: {exc}") from None
+    return target
+
+
+def _output_directive(csv: Path, rate_hz: float) -> ET.ElementTree:
+    """The ``<output type="CSV">`` directive of JSBSim's own CSV (module docstring)."""
+    out = ET.Element("output", name=str(csv), type="CSV", rate=repr(rate_hz))
+    for group in JSBSIM_CSV_GROUPS:
+        ET.SubElement(out, group).text = " ON "
+    for prop, caption in JSBSIM_CSV_PROPERTIES:
+        ET.SubElement(out, "property", caption=caption).text = f" {prop} "
+    return ET.ElementTree(out)
 
 
 def _run(
@@ -561,9 +682,27 @@ def _run(
     t_total: float,
     logger: _CaptureLogger,
     progress: Callable[[float, float], None] | None,
+    csv: Path | None = None,
+    scratch: Path | None = None,
 ) -> tuple[np.ndarray, float]:
-    """Fly the script to t_total; one row of _PROPERTY_TABLE values per JSBSim frame."""
+    """Fly the script to t_total; one row of _PROPERTY_TABLE values per JSBSim frame.
+    With ``csv``, JSBSim also writes its CSV output there (directive file in ``scratch``)."""
     fdm = jsbsim.FGFDMExec(str(root))
+    try:
+        return _fly_loaded(fdm, path, t_total, logger, progress, csv, scratch)
+    finally:
+        del fdm  # closes JSBSim's output file before the caller renames it
+
+
+def _fly_loaded(
+    fdm,
+    path: Path,
+    t_total: float,
+    logger: _CaptureLogger,
+    progress: Callable[[float, float], None] | None,
+    csv: Path | None,
+    scratch: Path | None,
+) -> tuple[np.ndarray, float]:
     fdm.set_debug_level(0)
     try:
         loaded = fdm.load_script(str(path))
@@ -572,8 +711,16 @@ def _run(
     if not loaded:
         detail = "; ".join(logger.problems()[:2]) or "no message"
         raise FlightError(f"{path.name}: JSBSim could not load the script or model: {detail}")
-    fdm.run_ic()
     dt = fdm.get_delta_t()
+    if csv is not None:
+        # Before run_ic: RunIC initialises the output models, which opens the file.
+        assert scratch is not None, "the directive goes to a scratch folder, never beside csv"
+        directive = scratch / "dropsim_csv_output.xml"
+        _write_xml(_output_directive(csv, min(1.0 / dt, _JSBSIM_MAX_OUTPUT_HZ)), directive)
+        if not fdm.set_output_directive(str(directive)):
+            detail = "; ".join(logger.problems()[:2]) or "no message"
+            raise FlightError(f"{csv}: JSBSim did not accept its CSV output directive: {detail}")
+    fdm.run_ic()
     pm = fdm.get_property_manager()
     nodes = []
     for prop, col, _ in _PROPERTY_TABLE:
@@ -621,9 +768,7 @@ def _frame_from_table(table: np.ndarray, inst: Installation) -> pd.DataFrame:
     w = f[["p_rad_s", "q_rad_s", "r_rad_s"]].to_numpy()
     w_dot = f[["p_dot_rad_s2", "q_dot_rad_s2", "r_dot_rad_s2"]].to_numpy()
     # Structural (X aft, Y right, Z up) -> body (X forward, Y right, Z down), from the CG.
-    ref = np.asarray(inst.reference_point_in) * IN_TO_M
-    cg = f[["cg_x_struct_m", "cg_y_struct_m", "cg_z_struct_m"]].to_numpy()
-    r = (ref - cg) * np.array([-1.0, 1.0, -1.0])
+    r = inst.offset_from_cg_m(f[["cg_x_struct_m", "cg_y_struct_m", "cg_z_struct_m"]].to_numpy())
     f_eng = engine_point_specific_force(f_cg, w, w_dot, r)
     for j, a in enumerate("xyz"):
         f[f"f_cg_{a}_body_m_s2"] = f_cg[:, j]

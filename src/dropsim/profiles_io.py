@@ -790,7 +790,7 @@ def _check_values(path: Path, cols: Mapping[str, np.ndarray], label: Mapping[str
             i = int(np.argmax(bad))
             raise ProfileError(
                 f"{path}: column {label.get(col, col)}: missing or non-finite value "
-                f"({values[i]!r}) at data row {i + 1}"
+                f"({float(values[i])!r}) at data row {i + 1}"
             )
     t = cols["t"]
     tname = label.get("t", "t")
@@ -940,6 +940,12 @@ def _metadata(profile: ManeuverProfile) -> dict[str, str]:
     }
 
 
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
 def write_profile(profile: ManeuverProfile, path: str | os.PathLike[str]) -> Path:
     """Write ``profile`` as canonical CSV (``.csv``) or Parquet (``.parquet``/``.pq``) with
     its metadata (frame B, engine point, SI), atomically; ``read_profile`` round-trips it
@@ -970,6 +976,7 @@ def write_profile(profile: ManeuverProfile, path: str | os.PathLike[str]) -> Pat
                 {PARQUET_META_KEY: json.dumps(meta).encode("utf-8")}
             )
             pq.write_table(pa.Table.from_arrays(arrays, schema=schema), tmp)
+        os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes 0600; give the usual permissions
         os.replace(tmp, path)
     except BaseException:
         if os.path.exists(tmp):
