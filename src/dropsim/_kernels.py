@@ -490,7 +490,12 @@ def run_chunk(
                         if s > corr:
                             corr = s
                     fp_iter += 1
-                    if corr <= tol or fp_iter >= maxit:
+                    if corr <= tol:
+                        break
+                    if fp_iter >= maxit:
+                        # the maneuver-term iteration did not settle: report, never accept
+                        status = STATUS_NEWTON
+                        fstate[0] = corr
                         break
                 if status != STATUS_OK:
                     break

@@ -28,7 +28,9 @@ from .rotor import section_properties
 from .system import SystemModel, build_system
 
 _STATUS_TEXT = {
-    kern.STATUS_NEWTON: "Newton did not converge on the contact DOFs, even with sub-steps",
+    kern.STATUS_NEWTON: (
+        "Newton (contact DOFs) or the maneuver-term iteration did not converge, even with sub-steps"
+    ),
     kern.STATUS_PENETRATION: "contact penetration beyond solver.max_penetration_m",
     kern.STATUS_NAN: "non-finite state (NaN or inf)",
 }
