@@ -6,13 +6,20 @@ Modules, one concept each:
 ``params``         frozen dataclasses + TOML loading and validation (``data/*.toml``)
 ``rotor``          Timoshenko shaft elements, rigid disks, assembly: M, K, G, unbalance
 ``bearings``       touchdown-bearing geometry, Hertz/Palmgren stiffness, Hunt-Crossley lambda
-``maneuver``       ManeuverProfile in the casing frame B, idealised maneuvers, mount transform
+``maneuver``       ManeuverProfile in the casing frame B, engine-point and mount transforms
+``maneuver_terms`` Eq. 8 element terms (derived in scripts/derive_maneuver_terms.py)
+``profiles_io``    idealised maneuver TOML, recorded profiles (canonical CSV/Parquet, JSBSim CSV)
+``flight``         the only jsbsim importer: builds the F-16, flies scripts, returns profiles
+``system``         the assembled 42-DOF rotor + touchdown-bearing system
 ``solver``         builds kernel inputs, runs the HHT kernel, maps status codes to errors
 ``_kernels``       numba: contact force + analytic tangent, HHT-alpha step with Newton
 ``modes``          natural frequencies, whirl direction, Campbell diagram data, critical speeds
-``results``        DropResult, summary metrics, atomic run folders (Parquet, JSON)
-``plots``          matplotlib figures from a DropResult (the only matplotlib importer)
-``cli``            the typer app ``drop-sim`` (the only typer importer)
+``results``        summary metrics, whirl regimes, atomic run folders (Parquet, JSON)
+``studies``        the paper's overload, roll and turn studies (``drop-sim reproduce``)
+``sweep``          grid / Monte Carlo sweeps on a process pool or Dask, resume, envelopes
+``plots``          matplotlib figures of drops, flights and studies
+``plots_sweep``    matplotlib figures of sweeps and envelope maps
+``cli``            the typer app ``drop-sim``; ``cli_sweep`` adds ``sweep`` and ``envelope``
 =================  ==========================================================================
 
 Importing the package does no work and imports no jsbsim, matplotlib or typer.

@@ -487,6 +487,11 @@ def modes(
         typer.echo(f"JSON: {json_file}")
 
 
+from .cli_sweep import register as _register_sweep  # noqa: E402
+
+_register_sweep(app)
+
+
 def main() -> None:
     """Console entry point: one-line errors, non-zero exit codes, no tracebacks."""
     try:

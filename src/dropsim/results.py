@@ -84,6 +84,15 @@ def whirl_windows(result: DropResult, window_s: float = WHIRL_WINDOW_S) -> list[
     return out
 
 
+def dominant_regime(regimes: list[str]) -> str | None:
+    """Most frequent regime over the windows; ties go to the one seen last (deterministic,
+    independent of hash seeds)."""
+    if not regimes:
+        return None
+    last = {r: i for i, r in enumerate(regimes)}
+    return max(last, key=lambda r: (regimes.count(r), last[r]))
+
+
 def summary(result: DropResult, extra: dict[str, Any] | None = None) -> dict[str, Any]:
     """The summary.json content (every number in SI, unit in the key)."""
     s = result.system
@@ -112,7 +121,7 @@ def summary(result: DropResult, extra: dict[str, Any] | None = None) -> dict[str
                     p.rotor.speed_rad_s * brg.journal_radius / brg.ring_radius
                 ),
                 "clearance_m": float(brg.clearance),
-                "dominant_regime": max(set(regimes), key=regimes.count) if regimes else None,
+                "dominant_regime": dominant_regime(regimes),
                 "whirl": whirl[b],
             }
         )
