@@ -139,7 +139,7 @@ class Params:
         validated like a file."""
         tree = to_dict(self)
         for dotted, value in changes.items():
-            _set_dotted(tree, dotted.split("."), value)
+            _set_dotted(tree, dotted.split("."), value, self.source)
         return _build(tree, self.source)
 
     def to_dict(self) -> dict[str, Any]:
@@ -389,15 +389,31 @@ def load_params(path: str | Path | None = None, overrides: dict[str, Any] | None
         source = str(path)
     for dotted, value in (overrides or {}).items():
         if value is not None:
-            _set_dotted(tree, dotted.split("."), value)
+            _set_dotted(tree, dotted.split("."), value, source)
     return _build(tree, source)
 
 
-def _set_dotted(tree: dict[str, Any], keys: list[str], value: Any) -> None:
-    node = tree
-    for k in keys[:-1]:
-        node = node[k]
-    node[keys[-1]] = list(value) if isinstance(value, tuple) else value
+def _set_dotted(tree: dict[str, Any], keys: list[str], value: Any, source: str = "") -> None:
+    """Set ``a.b.c`` (or ``bearings.1.clearance_mm`` for an entry of an array of tables);
+    an unknown key raises ConfigError naming it."""
+    node: Any = tree
+    dotted = ".".join(keys)
+    where = source or "<override>"
+    for i, k in enumerate(keys):
+        last = i == len(keys) - 1
+        if isinstance(node, list):
+            if not k.isdigit() or int(k) >= len(node):
+                raise ConfigError(
+                    f"{where}: {dotted}: {k!r} is not an index of "
+                    f"{'.'.join(keys[:i])} (0..{len(node) - 1})"
+                )
+            k = int(k)
+        elif not isinstance(node, dict) or k not in node:
+            raise ConfigError(f"{where}: {dotted}: unknown key {k!r}")
+        if last:
+            node[k] = list(value) if isinstance(value, tuple) else value
+        else:
+            node = node[k]
 
 
 def to_dict(obj: Any) -> Any:

@@ -8,13 +8,10 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .solver import DropResult  # noqa: E402
+from .solver import DropResult
 
 
 def _journal_rel(result: DropResult, b: int) -> tuple[np.ndarray, np.ndarray]:

@@ -317,6 +317,10 @@ def claims(results: dict[str, list[dict[str, Any]]]) -> list[tuple[str, bool | N
             w = brg["whirl"]
             early = [x for x in w if x["t_end_s"] <= half]
             late = w[-4:]
+            if not early or not late:
+                ok = False
+                ev.append(f"{brg['name']}: drop too short for whirl windows")
+                continue
             bw = [x for x in early if x["regime"] == "backward whirl"]
             sync = all(abs(x["whirl_ratio"] - follow) < 0.01 for x in late)
             ok = ok and bool(bw) and sync
