@@ -270,11 +270,18 @@ def claims(results: dict[str, list[dict[str, Any]]]) -> list[tuple[str, bool | N
             )
         )
         p9, m9 = mx[ks.index(9)], mx[ks.index(-9)]
+        p8 = mx[ks.index(7)]  # n = +8, the same |n| as the paper's -9g (n = -8)
         out.append(
             (
                 "positive overload worse than negative (+9g vs -9g)",
                 p9 > m9,
-                f"+9g (n = 10): {p9:.0f} N, -9g (n = -8): {m9:.0f} N",
+                f"+9g (n = 10): {p9:.0f} N, -9g (n = -8): {m9:.0f} N; at equal |n| = 8 "
+                f"(+7g): {p8:.0f} N"
+                + (
+                    ", so most of the asymmetry is the labels' offset n = 1 + k"
+                    if abs(p8 - m9) < 0.1 * m9
+                    else ""
+                ),
             )
         )
     if "turn" in results:
