@@ -105,9 +105,9 @@ def test_maneuvers_lists_what_ships(env, tmp_path):
     assert list(tmp_path.iterdir()) == []
 
 
-def test_fly_missing_script_is_a_flight_error(env, tmp_path):
+def test_fly_missing_script_is_bad_input(env, tmp_path):
     proc = cli("fly", "no_such_maneuver.xml", "--duration", "0.02", env=env, cwd=tmp_path)
-    assert proc.returncode == 3  # FlightError
+    assert proc.returncode == 2  # FlightInputError: bad input, not a JSBSim failure
     line = _one_line_error(proc)
     assert "no_such_maneuver.xml" in line and "not found" in line
     assert "turn_3g.xml" in line  # says what ships

@@ -79,5 +79,5 @@ def test_cli_bad_option_value_exit_2(tmp_path):
         capture_output=True,
         text=True,
     )
-    assert proc.returncode == 2 and "solver.dt_s = -1e-05" in proc.stderr
+    assert proc.returncode == 2 and "--dt -1e-05: solver.dt_s must be > 0" in proc.stderr
     assert "Traceback" not in proc.stderr and not out.exists()

@@ -133,3 +133,58 @@ def test_solver_trouble_is_reported_not_written(baseline):
     with pytest.raises(ConvergenceError) as exc:
         simulate(p)
     assert "penetration" in str(exc.value) and exc.value.t > 0.007
+
+
+def test_time_varying_maneuver_terms_keep_second_order():
+    """Time-varying Coriolis and stiffness terms (the g(u, v) iteration inside the step):
+    HHT stays second-order accurate against a tight Runge-Kutta reference on
+    u'' + 2 w(t) J u' + (k + w(t)^2) u = (0, -g), w(t) = 3 + 40 t, J = [[0, -1], [1, 0]]."""
+    from scipy.integrate import solve_ivp
+
+    k, g, T = 400.0, 9.81e-5, 0.2  # response ~0.25 um, like a rotor inside its clearance
+    J = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+    def w(t):
+        return 3.0 + 40.0 * t
+
+    def rhs(t, y):
+        u, v = y[:2], y[2:]
+        a = np.array([0.0, -g]) - 2 * w(t) * J @ v - (k + w(t) ** 2) * u
+        return np.concatenate([v, a])
+
+    ref = solve_ivp(
+        rhs, (0, T), [0, 0, 0, 0], method="DOP853", rtol=1e-12, atol=1e-14, dense_output=True
+    )
+    errs = []
+    for dt in (2e-3, 1e-3, 5e-4):
+        n = int(round(T / dt))
+        t = np.arange(n + 1) * dt
+        Fb = np.vstack([[0.0, -g], np.zeros((2, 2))])
+        raw = integrate(
+            np.eye(2),
+            np.zeros((2, 2)),
+            k * np.eye(2),
+            Fb,
+            np.ones((n + 1, 1)),
+            np.zeros(0, np.int64),
+            np.zeros((0, 11)),
+            np.zeros(2),
+            np.zeros(2),
+            dt=dt,
+            n_steps=n,
+            alpha=-0.05,
+            Cm=np.array([2 * J]),
+            Km=np.array([np.eye(2)]),
+            gridC=w(t)[:, None],
+            gridK=(w(t) ** 2)[:, None],
+        )
+        errs.append(np.abs(raw.u - ref.sol(raw.t).T[:, :2]).max())
+    orders = np.log2(np.array(errs[:-1]) / np.array(errs[1:]))
+    assert np.all(orders > 1.85), f"observed orders {orders}, errors {errs}"
+
+
+def test_window_peaks_survive_chunk_boundaries(baseline):
+    """DESIGN.md: decimation never drops a contact peak, whatever the chunking."""
+    p = baseline.replace(**{"solver.duration_s": 0.012, "solver.decimation": 30})
+    r = simulate(p, chunk_steps=7)
+    np.testing.assert_allclose(r.Fn_window_peak.max(axis=0), r.peaks[:, 0], rtol=1e-12)

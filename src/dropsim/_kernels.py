@@ -266,7 +266,8 @@ def run_chunk(
     """Advance the HHT-alpha solution by ``n_steps`` base steps.
 
     state (6, n): rows u, v, a at the current time, the previous step's contact force on S
-    (row 3, first nS entries), the previous maneuver force g (row 4), scratch (row 5).
+    (row 3, first nS entries), the previous maneuver force g (row 4), the running Fn
+    maximum of the current stored interval (row 5, first nb entries).
     fstate: [residual at failure]. istate: [step, hist row, status, substeps used, newton
     iterations total, fail step]. P3 (L, n, 3n), AinvS (L, n, nS), AinvF (L, n, nF + 2),
     Ainv (L, n, n) per dt level l (dt = dts[l]): the predictor, contact, load and full inverse
@@ -329,7 +330,11 @@ def run_chunk(
     piv = np.empty(nS, dtype=np.int64)
     outb = np.empty((nb, 3))
     save = np.empty((5, n))
-    win_peak = np.zeros(nb)
+    # running maximum of Fn in the current stored interval: kept in the state (row 5) so a
+    # window that straddles two chunk calls keeps its peak
+    win_peak = state[5]
+    psave = np.empty((nb, 5))
+    wsave = np.empty(nb)
     last_out = np.zeros((nb, 3))
 
     for _ in range(n_steps):
@@ -338,6 +343,10 @@ def run_chunk(
         for r in range(5):
             for i in range(n):
                 save[r, i] = state[r, i]
+        for b in range(nb):
+            wsave[b] = win_peak[b]
+            for j in range(5):
+                psave[b, j] = peaks[b, j]
         ok = False
         for lvl in range(L):
             nsub = 1
@@ -347,9 +356,14 @@ def run_chunk(
             a0c = 1.0 / (beta * dt * dt)
             a1c = gamma / (beta * dt)
             if lvl > 0:
+                # retry from the saved state; peaks of the discarded attempt are dropped too
                 for r in range(5):
                     for i in range(n):
                         state[r, i] = save[r, i]
+                for b in range(nb):
+                    win_peak[b] = wsave[b]
+                    for j in range(5):
+                        peaks[b, j] = psave[b, j]
                 istate[3] += 1
             status = STATUS_OK
             for sub in range(nsub):
@@ -413,11 +427,12 @@ def run_chunk(
                     # ---- Newton on the contact DOFs: uS = wS + (1+alpha) P_SS f(uS, vS)
                     for k in range(nS):
                         wS[k] = w[S[k]]
-                    for k in range(nS):
-                        s = wS[k]
-                        for m in range(nS):
-                            s += (1.0 + alpha) * AinvS[lvl, S[k], m] * fc_prev[m]
-                        uS[k] = s
+                    if fp_iter == 0:  # later passes start from the previous pass's solution
+                        for k in range(nS):
+                            s = wS[k]
+                            for m in range(nS):
+                                s += (1.0 + alpha) * AinvS[lvl, S[k], m] * fc_prev[m]
+                            uS[k] = s
                     converged = False
                     res = 0.0
                     for _it in range(maxit):
@@ -490,7 +505,9 @@ def run_chunk(
                         if s > corr:
                             corr = s
                     fp_iter += 1
-                    if corr <= tol:
+                    # at least two passes: the accepted u1 must be solved with g evaluated at
+                    # the step's own end state (a lagged g would make the scheme 1st order)
+                    if corr <= tol and fp_iter >= 2:
                         break
                     if fp_iter >= maxit:
                         # the maneuver-term iteration did not settle: report, never accept

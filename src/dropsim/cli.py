@@ -20,6 +20,25 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 
+
+def _version(value: bool) -> None:
+    if value:
+        from . import __version__
+
+        typer.echo(f"drop-sim {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: Annotated[
+        bool,
+        typer.Option("--version", callback=_version, is_eager=True, help="Print the version."),
+    ] = False,
+) -> None:
+    """Rotor drop on touchdown bearings of an AMB aero-engine rotor under flight maneuvers."""
+
+
 ParamsOpt = Annotated[
     Path | None, typer.Option("--params", help="TOML file overriding any packaged parameter.")
 ]
@@ -52,15 +71,52 @@ def _progress(label: str):
     return prog, cb
 
 
+def check_out(out: Path, overwrite: bool) -> None:
+    """Refuse an existing run folder before any work is done (see results.check_out)."""
+    from .results import check_out as _check
+
+    _check(out, overwrite)
+
+
 def _default_out(kind: str) -> Path:
+    """runs/KIND-YYYYmmdd-HHMMSS, with -2, -3, ... if that name is taken."""
     stamp = _dt.datetime.now().strftime("%Y%m%d-%H%M%S")
-    return Path("runs") / f"{kind}-{stamp}"
+    out = Path("runs") / f"{kind}-{stamp}"
+    k = 2
+    while out.exists():
+        out = Path("runs") / f"{kind}-{stamp}-{k}"
+        k += 1
+    return out
+
+
+#: CLI options that set a parameter, for error messages that name what the user typed.
+_OPTION_OF = {
+    "rotor.speed_rpm": "--speed-rpm",
+    "contact.friction_coefficient": "--mu",
+    "solver.duration_s": "--duration",
+    "solver.dt_s": "--dt",
+    "load.load_factor": "--nz",
+}
 
 
 def _load(params: Path | None, overrides: dict):
+    """Parameters from the packaged file, a user file and the command-line options; an error
+    caused by an option names the option."""
     from .params import load_params
 
-    return load_params(params, overrides)
+    given = {k: v for k, v in overrides.items() if v is not None}
+    base = load_params(params)  # errors of the files themselves come first
+    if not given:
+        return base
+    try:
+        return load_params(params, given)
+    except ConfigError as exc:
+        for key, value in given.items():
+            if key in str(exc):
+                opt = _OPTION_OF.get(key, key)
+                why = str(exc).split(": ")[-1]
+                raise ConfigError(f"{opt} {value}: {key} {why}") from None
+        raise
 
 
 def print_summary(summ: dict, out: Path) -> None:
@@ -99,7 +155,8 @@ def print_summary(summ: dict, out: Path) -> None:
     con.print(
         f"solver: {s['n_steps']} steps of {s['dt_s']:.1e} s, "
         f"{s['newton_iterations_per_step']:.2f} Newton iterations/step, "
-        f"{s['substep_retries']} sub-step retries, {s['wall_s']:.2f} s wall"
+        f"{s['substep_retries']} sub-step retr{'y' if s['substep_retries'] == 1 else 'ies'}, "
+        f"{s['wall_s']:.2f} s wall"
     )
     con.print(f"run folder: {out}")
 
@@ -177,8 +234,7 @@ def drop(
     )
     profile = _drop_profile(p, maneuver, nz, roll_rate, yaw_rate, pitch_rate, lateral_g)
     out = out or _default_out("drop")
-    if out.exists() and not overwrite:
-        raise DropSimError(f"{out}: run folder exists (use --overwrite to replace it)")
+    check_out(out, overwrite)
     prog, cb = _progress("drop")
     with prog:
         result = simulate(p, profile, progress=cb)
@@ -271,8 +327,7 @@ def fly(
 
     p = _load(params, {"solver.duration_s": duration})
     out = out or _default_out("fly")
-    if out.exists() and not overwrite:
-        raise DropSimError(f"{out}: run folder exists (use --overwrite to replace it)")
+    check_out(out, overwrite)
     # script, installation and failure time are checked before the progress bar starts, so
     # their errors stay one line on stderr
     plan = plan_flight(script, fail_at, duration, installation)
@@ -292,6 +347,12 @@ def fly(
             jsbsim_csv=jsbsim_csv,
         )
     profile = record.drop_profile()
+    at = _flight_extra(record)["flight"]["at_failure"]
+    typer.echo(
+        f"AMB failure at {record.fail_at_s:.3f} s: Nz {at['nz_g']:.3f} g, Mach {at['mach']:.3f}, "
+        f"altitude {at['altitude_m']:.0f} m, bank {at['bank_deg']:.1f} deg, sideslip "
+        f"{at['sideslip_deg']:.2f} deg"
+    )
 
     def flight_files(tmp: Path) -> None:
         record.frame.to_parquet(tmp / "flight.parquet", index=False)
@@ -343,10 +404,15 @@ def replay(
             raise ConfigError(f"--mount-offset = {mount_offset!r}: expected x,y,z in m") from None
     p = _load(params, {"solver.duration_s": duration})
     out = out or _default_out("replay")
-    if out.exists() and not overwrite:
-        raise DropSimError(f"{out}: run folder exists (use --overwrite to replace it)")
+    check_out(out, overwrite)
     profile = read_profile(file, fail_at=fail_at, mount_offset_m=offset)
-    extra = {"replay": {"file": str(file), "fail_at_s": fail_at}}
+    need = p.solver.duration_s
+    if profile.t[-1] < need - 0.5 * p.solver.dt_s:
+        raise ConfigError(
+            f"{file}: the record holds {profile.t[-1]:.6g} s after the failure, the drop needs "
+            f"{need:g} s (use an earlier --fail-at or a shorter --duration)"
+        )
+    extra = {"replay": {"file": str(Path(file).resolve()), "fail_at_s": fail_at}}
     _run_profile_drop(p, profile, out, overwrite, figures, extra)
 
 
@@ -371,8 +437,7 @@ def reproduce(
         raise ConfigError(f"--workers = {workers}: must be >= 1")
     p = _load(params, {"solver.duration_s": duration})
     out = out or _default_out("reproduce")
-    if out.exists() and not overwrite:
-        raise DropSimError(f"{out}: folder exists (use --overwrite to replace it)")
+    check_out(out, overwrite)
     cases = [c for n in names for c in CASES[n]()]
     ov = {"solver.duration_s": p.solver.duration_s}
     cases = [
@@ -408,6 +473,11 @@ def list_maneuvers() -> None:
         return
     typer.echo("JSBSim scripts (drop-sim fly NAME):")
     for name in flights():
+        typer.echo(f"  {name}")
+    from .sweep import shipped_specs
+
+    typer.echo("Example sweep specs (drop-sim sweep NAME):")
+    for name in shipped_specs():
         typer.echo(f"  {name}")
 
 
@@ -502,15 +572,21 @@ def main() -> None:
     except KeyboardInterrupt:
         print("drop-sim: interrupted", file=sys.stderr)
         sys.exit(130)
-    except Exception as exc:  # click usage errors and the like
-        import click
-
-        if isinstance(exc, click.exceptions.ClickException):
+    except Exception as exc:
+        # click's exceptions, from the click that typer bundles (typer._click) or the
+        # installed one: matched by behaviour, not by class
+        name = type(exc).__name__
+        code = getattr(exc, "exit_code", None)
+        if name == "NoArgsIsHelpError" and hasattr(exc, "show"):
             exc.show()
-            sys.exit(exc.exit_code)
-        if isinstance(exc, click.exceptions.Exit):
-            sys.exit(exc.exit_code)
-        if isinstance(exc, click.exceptions.Abort):
+            sys.exit(0)
+        if hasattr(exc, "format_message") and code is not None:
+            print(f"drop-sim: error: {exc.format_message()} (see drop-sim --help)", file=sys.stderr)
+            sys.exit(code)
+        if name == "Exit":
+            sys.exit(code or 0)
+        if name == "Abort":
+            print("drop-sim: aborted", file=sys.stderr)
             sys.exit(1)
         raise
 

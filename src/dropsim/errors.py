@@ -32,6 +32,12 @@ class FlightError(DropSimError):
     exit_code = 3
 
 
+class FlightInputError(FlightError):
+    """A script that cannot be found or a failure time outside the flight: bad input."""
+
+    exit_code = 2
+
+
 class ConvergenceError(DropSimError):
     """The HHT/Newton solver failed: no convergence, non-physical penetration or NaN."""
 

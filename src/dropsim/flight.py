@@ -72,7 +72,7 @@ import jsbsim
 import numpy as np
 import pandas as pd
 
-from .errors import ConfigError, FlightError
+from .errors import ConfigError, FlightError, FlightInputError
 from .maneuver import ManeuverProfile, body_to_base, engine_point_specific_force
 
 # ---------------------------------------------------------------------------------- units
@@ -173,7 +173,7 @@ def resolve_script(name: str | Path) -> Path:
             if c.is_file():
                 return c.resolve()
     looked = [str(given.resolve())] + ([str(c) for c in candidates] if bare else [])
-    raise FlightError(
+    raise FlightInputError(
         f"maneuver script {str(name)!r} not found (looked for {', '.join(looked)}; "
         f"shipped: {', '.join(list_maneuvers()) or 'none'})"
     )
@@ -590,15 +590,19 @@ def plan_flight(
     end = _script_end_time(path)
     if fail_at is None:
         if FAIL_TIME_PROPERTY not in declared:
-            raise FlightError(f"{path.name}: declares no {FAIL_TIME_PROPERTY}; give a failure time")
+            raise FlightInputError(
+                f"{path.name}: declares no {FAIL_TIME_PROPERTY}; give a failure time"
+            )
         fail_at = declared[FAIL_TIME_PROPERTY]
     fail_at = float(fail_at)
     if not (math.isfinite(fail_at) and 0.0 < fail_at <= end):
-        raise FlightError(
+        raise FlightInputError(
             f"{path.name}: failure time {fail_at:g} s outside the flight (0, {end:g}] s"
         )
     if not (math.isfinite(duration_after_fail) and duration_after_fail >= 0.0):
-        raise FlightError(f"duration after failure must be >= 0 s, not {duration_after_fail}")
+        raise FlightInputError(
+            f"--duration = {duration_after_fail}: the drop after the failure must be >= 0 s"
+        )
     return FlightPlan(path, inst, fail_at, max(end, fail_at + duration_after_fail))
 
 

@@ -368,9 +368,29 @@ def _merge(base: Any, over: Any, source: str, path: str) -> Any:
         if not isinstance(over, list):
             raise _fail(source, path, over, "must be an array of tables")
         out = [dict(b) for b in base]
+        names = [b.get("name") for b in base]
+        by_name = all(isinstance(v, dict) and "name" in v for v in over)
         for i, v in enumerate(over):
             where = f"{path}[{i}]"
-            if i < len(base):
+            if by_name:
+                # entries that name themselves override the base entry of that name
+                if v["name"] not in names:
+                    raise _fail(
+                        source,
+                        f"{where}.name",
+                        v["name"],
+                        f"no such entry (known: {', '.join(map(str, names))})",
+                    )
+                j = names.index(v["name"])
+                out[j] = _merge(base[j], v, source, where)
+            elif any(isinstance(e, dict) and "name" in e for e in over):
+                raise _fail(
+                    source,
+                    where,
+                    v,
+                    "give every entry a name, or none (then they merge by position)",
+                )
+            elif i < len(base):
                 out[i] = _merge(base[i], v, source, where)
             else:
                 out.append(v)

@@ -269,21 +269,15 @@ def claims(results: dict[str, list[dict[str, Any]]]) -> list[tuple[str, bool | N
                 f"{'monotonic' if mono else 'not monotonic'} on both sides",
             )
         )
-        p9, m9 = mx[ks.index(9)], mx[ks.index(-9)]
-        p8 = mx[ks.index(7)]  # n = +8, the same |n| as the paper's -9g (n = -8)
-        out.append(
-            (
-                "positive overload worse than negative (+9g vs -9g)",
-                p9 > m9,
-                f"+9g (n = 10): {p9:.0f} N, -9g (n = -8): {m9:.0f} N; at equal |n| = 8 "
-                f"(+7g): {p8:.0f} N"
-                + (
-                    ", so most of the asymmetry is the labels' offset n = 1 + k"
-                    if abs(p8 - m9) < 0.1 * m9
-                    else ""
-                ),
-            )
-        )
+        if 9 in ks and -9 in ks:
+            p9, m9 = mx[ks.index(9)], mx[ks.index(-9)]
+            ev = f"+9g (n = 10): {p9:.0f} N, -9g (n = -8): {m9:.0f} N"
+            if 7 in ks:  # n = +8, the same |n| as the paper's -9g (n = -8)
+                p8 = mx[ks.index(7)]
+                ev += f"; at equal |n| = 8 (+7g): {p8:.0f} N"
+                if abs(p8 - m9) < 0.1 * m9:
+                    ev += ", so most of the asymmetry is the labels' offset n = 1 + k"
+            out.append(("positive overload worse than negative (+9g vs -9g)", p9 > m9, ev))
     if "turn" in results:
         by = {r["case"].key: max(peak(r, 0), peak(r, 1)) for r in results["turn"]}
         order = ["baseline", "lateral", "yaw", "coupled"]

@@ -448,9 +448,36 @@ def _relative(base: Path, name: str) -> Path:
     return p if p.is_absolute() else base / p
 
 
+def shipped_specs() -> list[str]:
+    """Names of the example sweep specs installed with the package."""
+    from importlib import resources
+
+    folder = resources.files("dropsim.sweeps")
+    return sorted(p.name for p in folder.iterdir() if p.name.endswith(".toml"))
+
+
+def resolve_spec(name: str | os.PathLike[str]) -> Path:
+    """An existing path as given, else a shipped spec by name (``friction_speed_grid`` or
+    ``sweeps/friction_speed_grid.toml``), from any working folder."""
+    from importlib import resources
+
+    path = Path(name)
+    if path.is_file():
+        return path
+    stem = path.name[:-5] if path.name.endswith(".toml") else path.name
+    if path.parent in (Path("."), Path("sweeps")) and stem:
+        entry = resources.files("dropsim.sweeps").joinpath(f"{stem}.toml")
+        if entry.is_file():
+            return Path(str(entry))
+    raise ConfigError(
+        f"{name}: no such sweep spec (shipped: {', '.join(shipped_specs()) or 'none'})"
+    )
+
+
 def load_spec(path: str | os.PathLike[str]) -> SweepSpec:
-    """Read and validate a sweep spec TOML (structure only; ``plan_sweep`` checks values)."""
-    path = Path(path)
+    """Read and validate a sweep spec TOML (structure only; ``plan_sweep`` checks values).
+    ``path`` may name a shipped spec."""
+    path = resolve_spec(path)
     try:
         with open(path, "rb") as fh:
             tree = tomllib.load(fh)

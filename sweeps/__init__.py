@@ -1,0 +1,1 @@
+"""Example sweep specs (installed as ``dropsim.sweeps``): drop-sim sweep NAME."""
