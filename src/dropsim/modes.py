@@ -64,8 +64,19 @@ def modes_at_speed(
     vec = vec[:, order]
     if n_modes is not None:
         w, vec = w[:n_modes], vec[:, :n_modes]
-    labels = tuple(whirl_direction(vec[:, i]) for i in range(w.size))
-    return w / (2 * np.pi), labels, vec
+    labels = [whirl_direction(vec[:, i]) for i in range(w.size)]
+    if speed_rad_s == 0.0:
+        # at standstill each (y, z) pair is degenerate and its whirl direction undefined: a
+        # planar mode is the sum of a backward and a forward whirl of the same frequency, which
+        # split with speed (lower branch backward, upper forward); label the pair that way
+        i = 0
+        while i + 1 < w.size:
+            if abs(w[i + 1] - w[i]) <= 1e-6 * w[i]:
+                labels[i], labels[i + 1] = "backward", "forward"
+                i += 2
+            else:
+                i += 1
+    return w / (2 * np.pi), tuple(labels), vec
 
 
 def campbell(

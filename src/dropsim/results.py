@@ -83,6 +83,26 @@ def whirl_windows(result: DropResult, window_s: float = WHIRL_WINDOW_S) -> list[
     return out
 
 
+def _hertz(force: float, brg, p) -> float:
+    """Hertz line-contact pressure of the journal on the ring bore at ``force`` (Pa)."""
+    from .sweep import hertz_line_stress
+
+    return float(
+        hertz_line_stress(
+            float(force),
+            _width(p, brg),
+            brg.journal_radius,
+            brg.ring_radius,
+            p.rotor.youngs_modulus_Pa,
+            p.rotor.poisson_ratio,
+        )
+    )
+
+
+def _width(p, brg) -> float:
+    return next(b.width_mm for b in p.bearings if b.name == brg.name) * 1e-3
+
+
 def dominant_regime(regimes: list[str]) -> str | None:
     """Most frequent regime over the windows; ties go to the one seen last (deterministic,
     independent of hash seeds)."""
@@ -109,10 +129,10 @@ def summary(result: DropResult, extra: dict[str, Any] | None = None) -> dict[str
                 "node": int(brg.node),
                 "x_m": float(brg.x),
                 "peak_normal_force_N": float(result.peaks[b, 0]),
-                "peak_normal_force_time_s": float(result.peaks[b, 1]),
+                "peak_normal_force_time_s": round(float(result.peaks[b, 1]), 10),
                 "max_penetration_m": float(max(result.peaks[b, 2], 0.0)),
                 "peak_friction_force_N": float(result.peaks[b, 3]),
-                "first_contact_s": None if first < 0 else first * dt,
+                "first_contact_s": None if first < 0 else round(first * dt, 10),
                 "contact_fraction": float(result.contact_steps[b]) / result.n_steps,
                 "final_ring_speed_rad_s": float(result.v[-1, j[4]]),
                 "max_ring_speed_rad_s": float(result.peaks[b, 4]),
@@ -120,6 +140,16 @@ def summary(result: DropResult, extra: dict[str, Any] | None = None) -> dict[str
                     p.rotor.speed_rad_s * brg.journal_radius / brg.ring_radius
                 ),
                 "clearance_m": float(brg.clearance),
+                "contact_stiffness_N_m_n": float(brg.Kc),
+                "contact_exponent": float(brg.exponent),
+                "hunt_crossley_lambda_s_m": float(brg.lam),
+                "static_load_rating_N": float(p.bearings[b].static_load_rating_N),
+                "margin_C0_over_peak": (
+                    float(p.bearings[b].static_load_rating_N / result.peaks[b, 0])
+                    if result.peaks[b, 0] > 0
+                    else None
+                ),
+                "hertz_p0_at_peak_Pa": _hertz(result.peaks[b, 0], brg, p),
                 "dominant_regime": dominant_regime(regimes),
                 "whirl": whirl[b],
             }

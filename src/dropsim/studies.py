@@ -265,8 +265,10 @@ def claims(results: dict[str, list[dict[str, Any]]]) -> list[tuple[str, bool | N
             (
                 "V-shape with its minimum at the weightless point (-1g, n = 0)",
                 v_shape,
-                f"minimum of the peak force at label {kmin:+d}g ({min(mx):.0f} N); "
-                f"{'monotonic' if mono else 'not monotonic'} on both sides",
+                f"minimum of the peak force at label {kmin:+d}g ({min(mx):.0f} N), both ends "
+                "higher; "
+                + ("monotonic" if mono else "not strictly monotonic (single chaotic peaks)")
+                + " on each side",
             )
         )
         if 9 in ks and -9 in ks:
@@ -440,6 +442,16 @@ def write_study(name: str, results: list[dict], folder) -> list[str]:
             lines.append(
                 f"| {r['case'].label} (n = 0) | 300–400 | {peak(r, 0):.0f} / {peak(r, 1):.0f} |"
             )
+        if extra:
+            r = extra[0]
+            lines += [
+                "",
+                "Weightless, the rotor released on its unbalance orbit (our default, DESIGN.md) "
+                "never touches the bearings within the run. Released from rest instead, its mass "
+                "centre drifts into the clearance wall and dry friction drives it into backward "
+                f"whirl ({_regimes(r, 0)} / {_regimes(r, 1)}), far above the paper's 300-400 N: "
+                "the paper's weightless value depends on a release state it does not state.",
+            ]
         lines += [
             "",
             f"Sweep minimum: {min(pk.values()):.0f} N at label "
@@ -543,7 +555,18 @@ def write_study(name: str, results: list[dict], folder) -> list[str]:
             "| case | paper (N) | ours TDB1 / TDB2 (N) | ours max / paper |",
             "| --- | --- | --- | --- |",
         ]
-        for r in four + [by["transient"]]:
+        tr = by["transient"]
+        if tr["t"][-1] < tr["profile_t"][-1] - 1e-9:
+            tr["case"] = Case(
+                tr["case"].study,
+                tr["case"].key,
+                f"{tr['case'].label} [incomplete: {tr['t'][-1]:g} s of a "
+                f"{tr['profile_t'][-1]:g} s maneuver]",
+                tr["case"].profile,
+                tr["case"].overrides,
+                tr["case"].info,
+            )
+        for r in four + [tr]:
             pv = PAPER["turn"].get(r["case"].label)
             mx = max(peak(r, 0), peak(r, 1))
             ratio = f"{mx / pv:.2f}" if pv else ""
