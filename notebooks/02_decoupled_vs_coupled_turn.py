@@ -49,7 +49,6 @@ WORKERS = int(os.environ.get("DROPSIM_NB_WORKERS", "1" if QUICK else str(os.cpu_
 
 # %%
 # ruff: noqa: E402
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -62,8 +61,8 @@ from dropsim import plots
 from dropsim.flight import declared_properties, fly
 from dropsim.maneuver import ManeuverProfile
 from dropsim.params import load_params
-from dropsim.solver import reference_x, simulate
-from dropsim.studies import PAPER, peak, run_cases, turn_cases
+from dropsim.solver import reference_x
+from dropsim.studies import PAPER, peak, run_cases, simulate_many, turn_cases
 
 # %matplotlib inline
 
@@ -76,11 +75,8 @@ print(f"simulated duration {DURATION_S:g} s, quick mode {QUICK}, {WORKERS} worke
 
 
 def simulate_all(profiles):
-    """simulate(params, profile) for each profile: on WORKERS processes, serially for one."""
-    if WORKERS == 1:
-        return [simulate(params, p) for p in profiles]
-    with ProcessPoolExecutor(max_workers=min(WORKERS, len(profiles))) as pool:
-        return list(pool.map(simulate, [params] * len(profiles), profiles))
+    """The drops of this notebook, on WORKERS processes (library: studies.simulate_many)."""
+    return simulate_many(params, profiles, WORKERS)
 
 
 def amplification(p_base, p_tr, p_rot, p_cpl):

@@ -40,7 +40,6 @@ WORKERS = int(os.environ.get("DROPSIM_NB_WORKERS", "1" if QUICK else str(os.cpu_
 
 # %%
 # ruff: noqa: E402
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
 import matplotlib.pyplot as plt
@@ -50,7 +49,7 @@ import pandas as pd
 from dropsim.flight import declared_properties, fly
 from dropsim.params import load_params
 from dropsim.profiles_io import JSBSIM_COLUMNS, read_profile, write_profile
-from dropsim.solver import simulate
+from dropsim.studies import simulate_many
 
 # %matplotlib inline
 
@@ -63,11 +62,8 @@ print(f"simulated duration {DURATION_S:g} s, quick mode {QUICK}, {WORKERS} worke
 
 
 def simulate_all(profiles):
-    """simulate(params, profile) for each profile: on WORKERS processes, serially for one."""
-    if WORKERS == 1:
-        return [simulate(params, p) for p in profiles]
-    with ProcessPoolExecutor(max_workers=min(WORKERS, len(profiles))) as pool:
-        return list(pool.map(simulate, [params] * len(profiles), profiles))
+    """The drops of this notebook, on WORKERS processes (library: studies.simulate_many)."""
+    return simulate_many(params, profiles, WORKERS)
 
 
 # %% [markdown]

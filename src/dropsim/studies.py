@@ -243,6 +243,16 @@ def run_cases(
     return out  # type: ignore[return-value]
 
 
+def simulate_many(params, profiles: list, workers: int | None = None) -> list:
+    """``simulate(params, profile)`` for each profile, on ``workers`` processes (default all
+    cores; 1 runs serially in this process). Results in the order of ``profiles``."""
+    workers = workers or os.cpu_count() or 1
+    if workers == 1 or len(profiles) <= 1:
+        return [simulate(params, prof) for prof in profiles]
+    with ProcessPoolExecutor(max_workers=min(workers, len(profiles))) as pool:
+        return list(pool.map(simulate, [params] * len(profiles), profiles))
+
+
 def peak(res: dict[str, Any], b: int) -> float:
     return float(res["summary"]["bearings"][b]["peak_normal_force_N"])
 
