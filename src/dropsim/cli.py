@@ -151,7 +151,12 @@ def print_summary(summ: dict, out: Path) -> None:
     con = Console()
     con.print(t)
     s = summ["solver"]
-    con.print(f"rotor mass {summ['rotor_mass_kg']:.3f} kg")
+    par = summ["parameters"]
+    con.print(
+        f"rotor mass {summ['rotor_mass_kg']:.3f} kg; speed {par['rotor']['speed_rpm']:.0f} "
+        f"r/min; mu {par['contact']['friction_coefficient']:g}; {s['duration_s']:g} s at dt "
+        f"{s['dt_s']:.1e} s"
+    )
     con.print(
         f"solver: {s['n_steps']} steps of {s['dt_s']:.1e} s, "
         f"{s['newton_iterations_per_step']:.2f} Newton iterations/step, "

@@ -48,7 +48,7 @@ def displacement_history(result: DropResult, ax=None):
         ax.plot(result.t, y * 1e3, lw=0.7, label=f"{brg.name} y")
         ax.plot(result.t, z * 1e3, lw=0.7, label=f"{brg.name} z")
     c = result.system.bearings[0].clearance * 1e3
-    ax.axhline(-c, color="k", ls="--", lw=0.8)
+    ax.axhline(-c, color="k", ls="--", lw=0.8, label="± radial clearance")
     ax.axhline(c, color="k", ls="--", lw=0.8)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("journal displacement (mm)")
@@ -169,6 +169,7 @@ def flight_figures(frame, fail_at_s: float, drop_s: float, folder: Path) -> list
     ax2 = axes[3].twinx()
     ax2.plot(t, frame["mach"], lw=0.9, color="tab:purple", label="Mach")
     ax2.set_ylabel("Mach (-)")
+    ax2.legend(fontsize=7, loc="upper right")
     axes[3].set_xlabel("flight time (s)")
     for ax in axes:
         ax.axvline(fail_at_s, color="r", lw=1.0, ls="--")
@@ -369,7 +370,8 @@ def transient_figure(res: dict, path: Path) -> Path:
     axes[1].set_ylabel("Fn (N)")
     axes[1].set_xlabel("t (s)")
     axes[1].legend(fontsize=8)
-    axes[0].set_title(f"{res['case'].label} (cf. paper Fig. 11)")
+    title = res["case"].label
+    axes[0].set_title(title if "Fig. 11" in title else f"{title} (cf. paper Fig. 11)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
