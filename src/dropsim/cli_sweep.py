@@ -127,9 +127,17 @@ def _run(plan, out: Path | None, prefix: str, workers, scheduler, retry_failed):
         )
     rate = f" ({rep.cases_per_minute:.0f} cases/min)" if rep.n_run else ""
     typer.echo(
-        f"{rep.n_cases} cases: {rep.n_ok} ok, {rep.n_failed} failed; {rep.n_skipped} were done "
-        f"before, {rep.n_run} run now in {rep.wall_s:.1f} s{rate} on {rep.runner}"
+        f"{rep.n_cases} cases: {rep.n_ok} ok, {rep.n_failed} failed; {rep.n_skipped} "
+        f"{'was' if rep.n_skipped == 1 else 'were'} done before, {rep.n_run} run now in "
+        f"{rep.wall_s:.1f} s{rate} on {rep.runner}"
     )
+    ids = set(plan.ids)
+    stale = [f for f in (Path(out) / "cases").glob("*.parquet") if f.stem not in ids]
+    if stale:
+        typer.echo(
+            f"note: {len(stale)} case file(s) in {Path(out) / 'cases'} belong to an earlier plan "
+            "of this sweep; results.parquet holds only the current plan's cases"
+        )
     return rep
 
 
