@@ -108,3 +108,15 @@ def test_free_free_modes_leave_out_rigid_body_zeros(tmp_path):
     assert proc.returncode == 0, proc.stderr
     f = json.loads(js.read_text())["modes"][0]["frequencies_hz"]
     assert f[0] > 100.0, "first free-free bending mode, not a rigid-body zero"
+
+
+def test_params_command_writes_a_copy_that_loads_back(tmp_path):
+    copy = tmp_path / "mine.toml"
+    proc = run("params", "--out", str(copy))
+    assert proc.returncode == 0, proc.stderr
+    assert "Table 1" in copy.read_text()
+    from dropsim.params import load_params
+
+    assert load_params(copy) == load_params()
+    proc = run("params", "--out", str(copy))
+    assert proc.returncode == 2 and "exists" in proc.stderr

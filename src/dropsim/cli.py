@@ -464,6 +464,33 @@ def reproduce(
     typer.echo(f"folder: {folder}")
 
 
+@app.command("params")
+def show_params(
+    params: ParamsOpt = None,
+    out: Annotated[
+        Path | None, typer.Option("--out", help="Write the packaged baseline TOML here to edit.")
+    ] = None,
+) -> None:
+    """Print the packaged baseline parameters with their sources (or, with --params, the
+    values in force after your file); --out writes an editable copy of the baseline."""
+    from importlib import resources
+
+    from .params import BASELINE_NAME
+
+    text = resources.files("dropsim").joinpath("data", BASELINE_NAME).read_text("utf-8")
+    if out is not None:
+        if out.exists():
+            raise ConfigError(f"{out}: exists; choose another file name")
+        out.write_text(text)
+        typer.echo(f"wrote {out}: edit the values you need and pass it with --params")
+        return
+    if params is None:
+        typer.echo(text)
+        return
+    p = _load(params, {})
+    typer.echo(json.dumps(p.to_dict(), indent=2))
+
+
 @app.command("maneuvers")
 def list_maneuvers() -> None:
     """List the shipped maneuvers: JSBSim scripts (for fly) and idealised profiles (for drop)."""
