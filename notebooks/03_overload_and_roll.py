@@ -52,7 +52,7 @@ from IPython.display import Image, display
 from matplotlib.patches import Patch
 
 from dropsim import plots
-from dropsim.results import WHIRL_WINDOW_S
+from dropsim.results import REGIMES, WHIRL_WINDOW_S
 from dropsim.studies import (
     OVERLOAD_HIGHLIGHTS,
     claims,
@@ -232,13 +232,6 @@ else:
 # cases at the same instant.
 
 # %%
-REGIMES = (
-    "no contact",
-    "bouncing",
-    "rubbing at the load direction",
-    "forward whirl",
-    "backward whirl",
-)
 COLOURS = dict(zip(REGIMES, ("0.85", "tab:olive", "tab:blue", "tab:green", "tab:red"),
                    strict=True))  # fmt: skip
 timeline = [by[k] for k in ("k-3", "k-1", "k+0", "k+3", "k+9") if k in by] + roll

@@ -11,32 +11,19 @@ import json
 import math
 import os
 import subprocess
-import sys
 from pathlib import Path
 
 import pandas as pd
 import pytest
+
+from tests._helpers import cli, isolated_env
 
 REPO = Path(__file__).resolve().parents[1]
 
 
 @pytest.fixture(scope="module")
 def env(tmp_path_factory) -> dict[str, str]:
-    e = dict(os.environ)
-    e["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("cache-home"))
-    e["MPLBACKEND"] = "Agg"
-    return e
-
-
-def cli(*args, env, cwd) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "dropsim.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=cwd,
-        timeout=300,
-    )
+    return isolated_env(dict(os.environ), tmp_path_factory.mktemp("cache-home"))
 
 
 @pytest.fixture(scope="module")

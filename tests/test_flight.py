@@ -20,6 +20,7 @@ import pytest
 from dropsim import flight
 from dropsim.errors import ConfigError, FlightError
 from dropsim.maneuver import engine_point_specific_force
+from tests._helpers import untrimmable_script
 
 MANEUVERS = ("pullup_3g", "pushover_0g", "pushover_neg1g", "roll_360", "turn_3g")
 XYZ = ("x", "y", "z")
@@ -444,14 +445,7 @@ def test_load_and_trim_failures_are_flight_errors(tmp_path, model_root):
     noplane.write_text(text.replace('aircraft="f16"', 'aircraft="nosuchplane"'))
     with pytest.raises(FlightError, match="could not load"):
         flight.fly(noplane)
-    slow = tmp_path / "slow.xml"  # Mach 0.12 at 5 000 m: no level-flight equilibrium
-    slow.write_text(
-        text.replace(
-            '<set name="propulsion/set-running" value="-1"/>',
-            '<set name="ic/mach" value="0.12"/>\n'
-            '      <set name="propulsion/set-running" value="-1"/>',
-        )
-    )
+    slow = untrimmable_script(text, tmp_path)
     with pytest.raises(FlightError, match="trim"):
         flight.fly(slow)
     with pytest.raises(FlightError, match="not found"):

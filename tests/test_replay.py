@@ -23,6 +23,7 @@ from dropsim import flight
 from dropsim.errors import FlightError
 from dropsim.maneuver import ManeuverProfile
 from dropsim.profiles_io import derive_rate_derivative, read_profile, write_profile
+from tests._helpers import cli, isolated_env, untrimmable_script
 
 SCRIPT = "turn_3g.xml"
 FAIL_AT = 12.0  # the script's declared failure time, inside the steady turn (8 s to 20 s)
@@ -35,20 +36,7 @@ EARTH_RATE = 7.292115e-5  # rad/s (WGS-84), what separates JSBSim's "P dot" from
 
 @pytest.fixture(scope="module")
 def env(tmp_path_factory) -> dict[str, str]:
-    e = dict(os.environ)
-    e["XDG_CACHE_HOME"] = str(tmp_path_factory.mktemp("cache-home"))
-    e["MPLBACKEND"] = "Agg"
-    return e
-
-
-def cli(*args, env, cwd) -> subprocess.CompletedProcess:
-    return subprocess.run(
-        [sys.executable, "-m", "dropsim.cli", *map(str, args)],
-        capture_output=True,
-        text=True,
-        env=env,
-        cwd=cwd,
-    )
+    return isolated_env(dict(os.environ), tmp_path_factory.mktemp("cache-home"))
 
 
 def summary(folder: Path) -> dict:
@@ -314,14 +302,7 @@ def test_failed_flight_leaves_no_jsbsim_csv(tmp_path, env, monkeypatch):
     """A trim failure after JSBSim opened its CSV: the partial file is removed."""
     monkeypatch.setenv("XDG_CACHE_HOME", env["XDG_CACHE_HOME"])
     text = flight.resolve_script("pullup_3g").read_text()
-    slow = tmp_path / "slow.xml"  # Mach 0.12 at 5 000 m: no level-flight equilibrium
-    slow.write_text(
-        text.replace(
-            '<set name="propulsion/set-running" value="-1"/>',
-            '<set name="ic/mach" value="0.12"/>\n'
-            '      <set name="propulsion/set-running" value="-1"/>',
-        )
-    )
+    slow = untrimmable_script(text, tmp_path)
     out = tmp_path / "csv"
     with pytest.raises(FlightError, match="trim"):
         flight.fly(slow, jsbsim_csv=out / "slow.csv")

@@ -31,6 +31,14 @@ from .solver import DropResult
 CONTACT_PERSISTENT = 0.5
 WHIRL_RATIO_RUB = 0.05
 WHIRL_WINDOW_S = 0.05
+#: The regime labels, in the order maps and legends use (one vocabulary for the package).
+NO_CONTACT, BOUNCING, RUBBING, FORWARD, BACKWARD = REGIMES = (
+    "no contact",
+    "bouncing",
+    "rubbing at the load direction",
+    "forward whirl",
+    "backward whirl",
+)
 
 
 def journal_angle(result: DropResult, b: int) -> np.ndarray:
@@ -61,15 +69,15 @@ def whirl_windows(result: DropResult, window_s: float = WHIRL_WINDOW_S) -> list[
             ratio = rate / spin if spin > 0 else 0.0
             frac = float(np.mean(result.Fn[m, b] > 0.0))
             if frac == 0.0 and result.Fn_window_peak[m, b].max() == 0.0:
-                regime = "no contact"
+                regime = NO_CONTACT
             elif frac < CONTACT_PERSISTENT:
-                regime = "bouncing"
+                regime = BOUNCING
             elif abs(ratio) < WHIRL_RATIO_RUB:
-                regime = "rubbing at the load direction"
+                regime = RUBBING
             elif ratio > 0:
-                regime = "forward whirl"
+                regime = FORWARD
             else:
-                regime = "backward whirl"
+                regime = BACKWARD
             rows.append(
                 {
                     "t_start_s": float(t0),

@@ -102,6 +102,7 @@ import numpy as np
 from .errors import ConfigError, DropSimError
 from .maneuver import ManeuverProfile
 from .params import Params, load_params
+from .results import REGIMES as WHIRL_REGIMES
 
 #: Bump when the row layout changes: it is part of every case id, so old rows are not reused.
 ROW_VERSION = 1
@@ -1290,14 +1291,7 @@ def read_results(out: str | os.PathLike[str]):
 
 # ============================================================================ envelope
 #: Whirl regimes of ``results.whirl_windows`` in map order, plus "error" for failed cases.
-REGIMES = (
-    "no contact",
-    "bouncing",
-    "rubbing at the load direction",
-    "forward whirl",
-    "backward whirl",
-    "error",
-)
+REGIMES = (*WHIRL_REGIMES, "error")
 
 
 def unit_of(key: str) -> str:

@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from dropsim.maneuver import ManeuverProfile, engine_point_specific_force
+from dropsim.maneuver import ManeuverProfile
 from dropsim.rotor import section_properties
 from dropsim.solver import (
     assemble_maneuver_matrices,
@@ -176,7 +176,19 @@ def test_profile_at_cg_with_mount_offset_equals_profile_at_engine(baseline):
     wd = np.column_stack([np.zeros_like(t), 6.0 * np.cos(20 * t), 0.1 * np.ones_like(t)])
     f_cg = np.column_stack([np.zeros_like(t), 1.0 * np.ones_like(t), G0 * (1 + 0.5 * t)])
     r_off = np.array([2.0, 0.0, -0.5])  # in B (x fwd, z up): ahead of and below the CG
-    f_eng = engine_point_specific_force(f_cg, w, wd, r_off)
+    # rigid-body kinematics by hand: f_O = f_CG + w_dot x r + w (w . r) - r |w|^2
+    f_eng = (
+        f_cg
+        + np.column_stack(
+            [
+                wd[:, 1] * r_off[2] - wd[:, 2] * r_off[1],
+                wd[:, 2] * r_off[0] - wd[:, 0] * r_off[2],
+                wd[:, 0] * r_off[1] - wd[:, 1] * r_off[0],
+            ]
+        )
+        + w * (w @ r_off)[:, None]
+        - r_off[None, :] * np.sum(w * w, axis=1)[:, None]
+    )
     at_engine = ManeuverProfile(t, w, wd, f_eng, name="engine")
     direct = simulate(baseline.replace(**{"solver.duration_s": 0.05}), at_engine)
     # the CG record in body axes (X fwd, Y right, Z down), through a file and the mount
@@ -197,5 +209,8 @@ def test_profile_at_cg_with_mount_offset_equals_profile_at_engine(baseline):
         via_cg = read_profile(path, mount_offset_m=mount @ r_off)
     np.testing.assert_allclose(via_cg.f, f_eng, rtol=1e-12, atol=1e-12)
     other = simulate(baseline.replace(**{"solver.duration_s": 0.05}), via_cg)
-    np.testing.assert_allclose(other.peaks, direct.peaks, rtol=1e-9)
-    np.testing.assert_allclose(other.u, direct.u, rtol=1e-7, atol=1e-12)
+    # the two inputs agree to round-off (1e-15 relative, checked above against the hand
+    # kinematics); impacts amplify that to ~1e-9 in the forces, so "the same response" is
+    # checked far below any physical difference: 1e-6 in peak force, 1 nm in displacement
+    np.testing.assert_allclose(other.peaks, direct.peaks, rtol=1e-6)
+    np.testing.assert_allclose(other.u, direct.u, rtol=0, atol=1e-9)
