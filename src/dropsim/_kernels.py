@@ -381,12 +381,14 @@ def run_chunk(
                     x3[i] = u[i]
                     x3[n + i] = v[i]
                     x3[2 * n + i] = a[i]
+                for j in range(nF):  # HHT-weighted load coefficients, once per step
+                    coef1[j] = (1.0 + alpha) * coef1[j] - alpha * coef0[j]
                 for i in range(n):
                     s = 0.0
                     for j in range(3 * n):
                         s += P3[lvl, i, j] * x3[j]
                     for j in range(nF):
-                        s += AinvF[lvl, i, j] * ((1.0 + alpha) * coef1[j] - alpha * coef0[j])
+                        s += AinvF[lvl, i, j] * coef1[j]
                     for j in range(nS):
                         s -= alpha * AinvS[lvl, i, j] * fc_prev[j]
                     ulin[i] = s
