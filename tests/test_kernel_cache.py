@@ -62,3 +62,89 @@ def test_the_digest_covers_every_kernel_module(name):
     pkg = Path(kc.__file__).parent
     assert (pkg / name).is_file()
     assert name in [p.name for p in pkg.glob(kc.KERNEL_SOURCES)]
+
+
+# ----------------------------------------------------------------------------- lean loading
+_DRIVER = r"""
+import hashlib, sys
+import numpy as np
+from dropsim.event import EventOptions
+from dropsim.maneuver import ManeuverProfile
+from dropsim.params import load_params
+from dropsim.solver import simulate
+
+p = load_params().replace(**{"solver.duration_s": 0.02})
+t = np.linspace(0.0, 0.02, 5)
+g = 9.80665
+turn = ManeuverProfile(  # a pull-up building up: rates, their derivatives, load factor
+    t=t,
+    w=np.column_stack([0.2 * t / 0.02, 0.5 * t / 0.02, 0.1 + 0 * t]),
+    w_dot=np.column_stack([10.0 + 0 * t, 25.0 + 0 * t, 0 * t]),
+    f=np.column_stack([0 * t, 0.3 * g + 0 * t, g * (1.0 + 100.0 * t)]),
+    name="pull-up",
+)
+h = hashlib.sha256()
+runs = (
+    (None, None),  # the fixed-base drop
+    (turn, None),  # a time-varying maneuver: every Eq. 8 term
+    (None, EventOptions(amb=True, fail_at_s=0.004, coast_down=True)),  # the whole event
+)
+for profile, event in runs:
+    r = simulate(p, profile, event=event)
+    for a in (r.t, r.u, r.v, r.Fn):
+        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
+print(h.hexdigest(), "numba.np.arraymath" in sys.modules)
+"""
+
+
+def _driver(lean: str) -> tuple[str, bool]:
+    import os
+    import subprocess
+    import sys
+
+    env = dict(os.environ, **{kc.LEAN_SWITCH: lean})
+    out = subprocess.run(
+        [sys.executable, "-c", _DRIVER], env=env, capture_output=True, text=True, check=True
+    ).stdout.split()
+    return out[0], out[1] == "True"
+
+
+def test_lean_loading_gives_numbas_results_bit_for_bit_without_the_refresh():
+    """The kernels loaded without numba's registry refresh (``lean_loading``) compute the
+    same numbers to the last bit as numba's own loading, on the fixed base, under a
+    maneuver and through the AMB failure and coast-down; and the refresh (the import of
+    numba's lowering, e.g. numba.np.arraymath) is really skipped."""
+    _driver("1")  # warms numba's cache (compiles on a fresh one: the refresh is then needed)
+    lean, refreshed = _driver("1")
+    if refreshed:
+        pytest.skip("numba's cache was not used (not writable here): nothing loaded lean")
+    standard, standard_refreshed = _driver("0")
+    assert standard_refreshed  # numba's own loading imports its lowering
+    assert lean == standard
+
+
+def test_every_kernel_module_installs_lean_loading_on_import():
+    """A module with numba kernels imports, itself or through another kernel module, one
+    that calls ``lean_loading()`` at import: its kernels never load numba's slow way first."""
+    import ast
+
+    pkg = Path(kc.__file__).parent
+    mods = {p.stem: p.read_text() for p in pkg.glob(kc.KERNEL_SOURCES)}
+
+    def imports(src: str) -> set[str]:
+        out: set[str] = set()
+        for node in ast.walk(ast.parse(src)):
+            if isinstance(node, ast.ImportFrom) and node.level == 1 and node.module:
+                out.add(node.module)
+        return out
+
+    installs = {m for m, s in mods.items() if "\nlean_loading()" in s}
+
+    def covered(m: str, seen: frozenset[str] = frozenset()) -> bool:
+        return m in installs or any(
+            covered(i, seen | {m}) for i in imports(mods[m]) if i in mods and i not in seen
+        )
+
+    with_kernels = [m for m, s in mods.items() if "@njit" in s]
+    assert with_kernels and installs
+    assert [m for m in with_kernels if not covered(m)] == []

@@ -41,6 +41,10 @@ import math
 import numpy as np
 from numba import njit
 
+from ._kernel_cache import lean_loading
+
+lean_loading()  # numba loads the cached kernels without its compiler's refresh
+
 #: operating modes of an AMB axis (what the kernel passes as ``mode``)
 MODE_NORMAL = 0  # controller and amplifier working
 MODE_POWER_LOSS = 1  # amplifier supply lost: coils discharge (L/R, or through V_dis)

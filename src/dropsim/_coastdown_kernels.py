@@ -19,6 +19,10 @@ import math
 
 from numba import njit
 
+from ._kernel_cache import lean_loading
+
+lean_loading()  # numba loads the cached kernels without its compiler's refresh
+
 
 @njit(cache=True, fastmath=False)
 def tangential_force(fn, vt, mu, v_tol):

@@ -14,6 +14,7 @@ import math
 
 from numba import njit
 
+from ._kernel_cache import lean_loading
 from ._kernel_layout import (
     BP_C_DRAG,
     BP_CLEARANCE,
@@ -36,6 +37,8 @@ from ._kernel_layout import (
     HB_FT,
     N_CONTACT_DOF,
 )
+
+lean_loading()  # numba loads the cached kernels without its compiler's refresh
 
 
 @njit(cache=True, fastmath=False, inline="always")

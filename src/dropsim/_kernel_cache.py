@@ -7,6 +7,10 @@ digests the source of every kernel module at import of the package and, when the
 differs from the one stored beside the cache, removes the package's cached kernels; numba then
 compiles them afresh on first use (as on a fresh install). A cache the user placed elsewhere
 (``NUMBA_CACHE_DIR``) is left to the user.
+
+``lean_loading`` (called at import of the kernel modules) lets numba load the cached kernels
+without the refresh of its compiler that it does before every cache load (0.25-0.45 s of a
+run's start).
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ from __future__ import annotations
 import hashlib
 import os
 from pathlib import Path
+from typing import Any
 
 #: the kernel modules, whose compiled forms call one another
 KERNEL_SOURCES = "_*kernel*.py"
@@ -54,3 +59,59 @@ def refresh(package_dir: Path | None = None) -> bool:
         return removed
     except OSError:
         return False
+
+
+#: numba versions (major, minor), inclusive, whose cache loading ``lean_loading`` was checked
+#: against: the same results bit for bit as numba's own loading, every kernel path
+#: (tests/test_kernel_cache.py). Outside them numba loads our kernels its own way.
+LEAN_NUMBA = ((0, 59), (0, 68))
+#: ``DROPSIM_LEAN_JIT_LOAD=0`` loads the cached kernels numba's own way.
+LEAN_SWITCH = "DROPSIM_LEAN_JIT_LOAD"
+#: the modules whose cached functions load the lean way: this package's kernels
+LEAN_MODULES = "dropsim._"
+
+
+def lean_loading() -> bool:
+    """Let numba load this package's cached kernels without refreshing its compiler first.
+
+    Before every load from its on-disk cache numba refreshes the registries of its compiler:
+    it imports the lowering of the whole numpy API it supports (and scipy.linalg with it),
+    0.25-0.45 s of a 1.5 s run on the benchmark machine, against 0.09 s to load our kernels.
+    A cached kernel is machine code: it needs numba's runtime (NRT: started here) and the
+    helper symbols numba registers when its compiler context is made, not the lowering.
+    numba's compiler still refreshes before anything is compiled, and every function that is
+    not one of ours loads numba's way. Installed once per process, on kernel import; False
+    when numba's version is outside ``LEAN_NUMBA``, the switch is off or numba's cache
+    internals are not the ones checked."""
+    if os.environ.get(LEAN_SWITCH, "1") == "0":
+        return False
+    try:
+        import numba
+        from numba.core import caching
+        from numba.core.runtime import rtsys
+    except ImportError:
+        return False
+    current = caching.Cache.load_overload
+    if getattr(current, "_dropsim_lean", False):
+        return True
+    try:
+        version = tuple(int(p) for p in numba.__version__.split(".")[:2])
+    except ValueError:
+        return False
+    lo, hi = LEAN_NUMBA
+    needed = ("_load_overload", "_guard_against_spurious_io_errors")
+    if not lo <= version <= hi or not all(hasattr(caching.Cache, n) for n in needed):
+        return False
+
+    def load_overload(self: Any, sig: Any, target_context: Any) -> Any:
+        module = getattr(getattr(self, "_py_func", None), "__module__", None) or ""
+        if not module.startswith(LEAN_MODULES):
+            return current(self, sig, target_context)
+        rtsys.initialize(target_context)  # what a cached kernel needs of the refresh
+        with self._guard_against_spurious_io_errors():
+            return self._load_overload(sig, target_context)
+        return None  # an I/O error the guard swallowed: numba compiles instead
+
+    load_overload._dropsim_lean = True  # type: ignore[attr-defined]  # marks the install
+    setattr(caching.Cache, "load_overload", load_overload)  # noqa: B010  (mypy: a method)
+    return True

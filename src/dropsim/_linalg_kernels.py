@@ -16,7 +16,10 @@ from __future__ import annotations
 
 from numba import njit, uint64
 
+from ._kernel_cache import lean_loading
 from ._kernel_layout import X_DAMPING
+
+lean_loading()  # numba loads the cached kernels without its compiler's refresh
 
 
 @njit(cache=True, fastmath=False, inline="always")

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 from numba import njit
 
+from ._kernel_cache import lean_loading
 from ._kernel_layout import (
     AD_SENSOR_Y,
     AD_SENSOR_Z,
@@ -48,6 +49,8 @@ from ._kernel_layout import (
     SS_SAVE_OMEGA_DOT,
     SS_SAVE_PHASE,
 )
+
+lean_loading()  # numba loads the cached kernels without its compiler's refresh
 
 
 @njit(cache=True, fastmath=False, inline="always")

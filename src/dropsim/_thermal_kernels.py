@@ -24,6 +24,10 @@ from __future__ import annotations
 
 from numba import njit
 
+from ._kernel_cache import lean_loading
+
+lean_loading()  # numba loads the cached kernels without its compiler's refresh
+
 #: Bearing network nodes (``dropsim.thermal``): inner ring, rolling elements, outer ring,
 #: housing.
 NODE_NAMES: tuple[str, ...] = ("inner_ring", "rolling_elements", "outer_ring", "housing")
