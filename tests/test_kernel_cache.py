@@ -114,6 +114,13 @@ def test_lean_loading_gives_numbas_results_bit_for_bit_without_the_refresh():
     same numbers to the last bit as numba's own loading, on the fixed base, under a
     maneuver and through the AMB failure and coast-down; and the refresh (the import of
     numba's lowering, e.g. numba.np.arraymath) is really skipped."""
+    import subprocess
+    import sys
+
+    probe = "from dropsim import _kernel_cache as k; print(k.lean_loading())"
+    on = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    if on.stdout.strip() != "True":
+        pytest.skip("lean loading is off for this numba version (LEAN_NUMBA)")
     _driver("1")  # warms numba's cache (compiles on a fresh one: the refresh is then needed)
     lean, refreshed = _driver("1")
     if refreshed:

@@ -62,9 +62,9 @@ def refresh(package_dir: Path | None = None) -> bool:
 
 
 #: numba versions (major, minor), inclusive, whose cache loading ``lean_loading`` was checked
-#: against: the same results bit for bit as numba's own loading, every kernel path
+#: against (0.68.1): the same results bit for bit as numba's own loading, every kernel path
 #: (tests/test_kernel_cache.py). Outside them numba loads our kernels its own way.
-LEAN_NUMBA = ((0, 59), (0, 68))
+LEAN_NUMBA = ((0, 68), (0, 68))
 #: ``DROPSIM_LEAN_JIT_LOAD=0`` loads the cached kernels numba's own way.
 LEAN_SWITCH = "DROPSIM_LEAN_JIT_LOAD"
 #: the modules whose cached functions load the lean way: this package's kernels
