@@ -2,6 +2,10 @@
 come: per bin of rows (about ``FIGURE_BINS`` bins) the minimum and maximum of each trace (no
 peak lost), orbit rows strided to what a 1 600-pixel figure shows, and the first impact at
 full stored resolution; bounded whatever the duration (``history.HistoryStream`` feeds it).
+
+The rolling speed |Omega| R_j / R_ring (the inner-ring speed at which the journal stops
+slipping on it) is ``rolling_speed_rad_s`` at the rotor's starting speed; where the rotor
+speed is a state (a coast-down) it is also a trace, ``rolling_speed``, that follows Omega(t).
 """
 
 from __future__ import annotations
@@ -55,7 +59,7 @@ class FigureHistory:
 
     names: tuple[str, ...]
     clearance_m: np.ndarray
-    rolling_speed_rad_s: np.ndarray
+    rolling_speed_rad_s: np.ndarray  # (nb,) at the starting speed (coast-down: trace ROLLING)
     speed_rad_s: float
     dt_s: float
     stored_interval_s: float
@@ -94,8 +98,10 @@ class FigureHistory:
 
 
 #: Traces the figures draw: journal minus inner ring (y, z, radius; m), ring speed (rad/s),
-#: window-peak normal force (N).
+#: window-peak normal force (N); and, where the rotor speed is a state, ``ROLLING`` (rad/s).
 TRACES = ("y_rel", "z_rel", "e_rel", "ring_speed", "Fn_window_peak")
+#: The trace of the rolling speed |Omega(t)| R_j / R_ring (coast-down runs only).
+ROLLING = "rolling_speed"
 
 
 class _Bins:
@@ -150,6 +156,8 @@ class _FigureStream:
         p = system.params
         self.names = cols.bearings
         self.clearance = np.array([b.clearance for b in system.bearings], dtype=float)
+        # R_j / R_ring: the ring speed per unit rotor speed when the contact rolls
+        self.rho = np.array([b.journal_radius / b.ring_radius for b in system.bearings])
         self.rolling = np.array(
             [p.rotor.speed_rad_s * b.journal_radius / b.ring_radius for b in system.bearings],
             dtype=float,
@@ -182,7 +190,8 @@ class _FigureStream:
     def interval(self) -> float:
         return self.t_first[1] - self.t_first[0] if len(self.t_first) > 1 else self.dt
 
-    def add(self, t, u, v, br) -> None:
+    def add(self, t, u, v, br, speed: np.ndarray | None = None) -> None:
+        """Stored rows; ``speed`` (k,): the rotor speed (rad/s) where it is a state."""
         if not t.size:
             return
         self.t_first += [float(x) for x in t[: max(0, 2 - len(self.t_first))]]
@@ -197,6 +206,8 @@ class _FigureStream:
             "ring_speed": v[:, self.cols.ring_speed_idx],
             "Fn_window_peak": wp,
         }
+        if speed is not None:
+            traces[ROLLING] = np.abs(np.asarray(speed, dtype=float))[:, None] * self.rho
         self.bins.add(t, traces)
         sel = np.arange(self.rows, self.rows + t.size) % self.stride == 0
         self.orbit_t.append(t[sel])

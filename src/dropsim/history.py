@@ -9,11 +9,15 @@ chunks (``solver.HistoryChunk``: t = 0 first, then each chunk's stored rows) and
   ``WHIRL_WINDOW_S`` the first and last journal angle (unwrapped across chunks exactly as
   ``numpy.unwrap`` does on the whole history), the row count, the rows in contact and the
   largest window-peak force;
-- the last stored row (final ring speeds, the end time of the history);
+- the last stored row (final ring and rotor speeds, the end time of the history);
 - ``FigureHistory`` (module ``figure_history``): what the run-folder figures draw, bounded
   whatever the duration: per bin of rows (about 1 200 bins) the minimum and maximum of each
   trace (no peak lost), orbit rows strided to what a 1 600-pixel figure shows, and the
   first impact at full stored resolution.
+
+Where the rotor speed is a state (a coast-down: the ``rotor_speed_rad_s`` column), the
+windows divide each whirl rate by the window's mean rotor speed and the figures' rolling
+speed follows it; otherwise both use the constant ``rotor.spin_rad_s``.
 
 Fed the whole in-memory history as one chunk, the same code gives the same numbers: the
 summary of a streamed run and of a kept history are identical by construction.
@@ -310,12 +314,18 @@ def _gb(n: float) -> str:
 
 
 # ============================================================================ the stream
+#: The history column of the rotor speed where it is a state (``event.column_names``).
+ROTOR_SPEED = "rotor_speed_rad_s"
+
+
 @dataclass
 class Final:
-    """The last stored row: its time (s) and the inner-ring speeds (rad/s)."""
+    """The last stored row: its time (s), the inner-ring speeds and the signed rotor speed
+    (rad/s; the constant ``rotor.spin_rad_s`` where the speed is not a state)."""
 
     t_s: float = 0.0
     ring_speed_rad_s: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    rotor_speed_rad_s: float = 0.0
 
 
 class HistoryStream:
@@ -338,7 +348,7 @@ class HistoryStream:
         self.parquet = ParquetRows(path) if path is not None else None
         self.whirl = WhirlWindows(len(system.bearings), system.params.rotor.spin_rad_s, window_s)
         self._figures = _FigureStream(system, self.columns, n_rows) if figures else None
-        self.final = Final()
+        self.final = Final(rotor_speed_rad_s=self.whirl.spin)
         self.rows = 0
         self.extra_names: tuple[str, ...] = ()
         self.warnings: list[str] = []
@@ -365,7 +375,8 @@ class HistoryStream:
         # and their results do not depend on how the rows are split (module docstring)
         self._pending.append((t, u, v, br, extra))
         self._pending_rows += t.size
-        self.final = Final(float(t[-1]), v[-1, self.columns.ring_speed_idx].copy())
+        spin = extra[ROTOR_SPEED][-1] if ROTOR_SPEED in extra else self.whirl.spin
+        self.final = Final(float(t[-1]), v[-1, self.columns.ring_speed_idx].copy(), float(spin))
         self.rows += t.size
         if self._pending_rows >= BATCH_ROWS:
             self._drain()
@@ -387,9 +398,10 @@ class HistoryStream:
         if self.parquet is not None:
             self.parquet.write(self.columns.arrays(t, u, v, br, extra))
         y, z = self.columns.relative_journal(u)
-        self.whirl.add(t, y, z, br[:, :, HB_FN], br[:, :, HB_WINDOW_PEAK])
+        speed = extra.get(ROTOR_SPEED)  # None: the constant spin
+        self.whirl.add(t, y, z, br[:, :, HB_FN], br[:, :, HB_WINDOW_PEAK], speed)
         if self._figures is not None:
-            self._figures.add(t, u, v, br)
+            self._figures.add(t, u, v, br, speed)
 
     def close(self) -> None:
         self._drain()
