@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from dropsim.maneuver import ManeuverProfile
 from dropsim.results import CONTACT_PERSISTENT, WHIRL_RATIO_RUB, summary, whirl_windows
@@ -66,3 +67,45 @@ def test_whirl_direction_is_relative_to_the_spin(baseline):
             [wb[k]["whirl_ratio"] for k in touch], [wa[k]["whirl_ratio"] for k in touch],
             rtol=1e-4,
         )  # fmt: skip
+
+
+def test_a_coast_down_reports_its_rolling_speed_and_whirl_at_the_falling_spin(baseline):
+    """A short coast-down on held rings (1 000 r/min, 0.1 s: the spin falls about 1 % under
+    the journal friction): the rolling ring speed is |Omega| R_j / R_ring with Omega of the
+    history's last row and Table 2's radii (34.5 / 35 mm, 39.5 / 40 mm), not the starting
+    speed; each window's ratio divides by the trapezoidal mean of the stored rotor speed
+    over its rows; a streamed run gives the same summary."""
+    from dropsim import history as hs
+    from dropsim.event import EventOptions
+    from dropsim.summary_view import rows
+
+    p = baseline.replace(
+        **{
+            "solver.duration_s": 0.1,
+            "rotor.speed_rpm": 1000.0,
+            "contact.drag_viscous_N_m_s": 1.0e3,  # holds the rings: the journal slides
+        }
+    )
+    ev = EventOptions(coast_down=True)
+    r = simulate(p, event=ev, chunk_steps=97)
+    s = summary(r)
+    t, om = r.extra["t_s"], r.extra["rotor_speed_rad_s"]
+    start = 1000.0 * np.pi / 30.0
+    assert om[0] == start and om[-1] < 0.995 * start
+    for b, rho in zip(s["bearings"], (34.5 / 35.0, 39.5 / 40.0), strict=True):
+        assert b["rolling_ring_speed_rad_s"] == pytest.approx(om[-1] * rho, rel=1e-14)
+        assert b["rolling_ring_speed_rad_s"] < 0.995 * start * rho
+        for w in b["whirl"]:
+            m = (t >= w["t_start_s"]) & (t <= w["t_end_s"])
+            mean = np.trapezoid(om[m], t[m]) / (t[m][-1] - t[m][0])
+            assert w["mean_spin_rad_s"] == pytest.approx(mean, rel=1e-12)
+    labels = [x.label for x in rows(s)]
+    assert "rolling ring speed at the end" in labels and "rolling ring speed" not in labels
+    stream = hs.HistoryStream(
+        r.system, n_rows=hs.history_rows(p.solver.n_steps, p.solver.decimation)
+    )
+    lean = simulate(p, event=ev, system=r.system, chunk_steps=61, sink=stream,
+                    keep_history=False)  # fmt: skip
+    stream.close()
+    a, b2 = summary(lean, history=stream), s
+    assert a["bearings"] == b2["bearings"]

@@ -162,6 +162,13 @@ def levitated(summ: dict[str, Any]) -> bool:
     return isinstance(summ.get("amb"), dict)
 
 
+def coasting(summ: dict[str, Any]) -> bool:
+    """A coast-down run (``--coast-down``): the rotor speed falls, so the final ring speed
+    and the rolling speed are read at the end of the history, at the rotor speed there."""
+    sp = summ.get("rotor_speed")
+    return isinstance(sp, dict) and bool(sp.get("coast_down"))
+
+
 def event_reference(summ: dict[str, Any]) -> tuple[float, str] | None:
     """For an AMB-levitated run: the run-clock time (s) the drop is measured from and its
     name: the timed failure, else the touchdown (saturation or a fault); None for a plain
@@ -477,7 +484,12 @@ def rows(summ: dict[str, Any]) -> list[Row]:
             digits=3,
         ),
         Row("final ring speed", "final_ring_speed_rad_s", "rad/s"),
-        Row("rolling ring speed", "rolling_ring_speed_rad_s", "rad/s"),
+        # Omega R_j / R_ring at the final row's Omega: a coast-down's, not the starting one
+        Row(
+            "rolling ring speed at the end" if coasting(summ) else "rolling ring speed",
+            "rolling_ring_speed_rad_s",
+            "rad/s",
+        ),
         Row("dominant regime", "dominant_regime", "", text=True),
         Row("static reaction z", "static_reactions_N.z_N", "N", digits=1),
         Row("static reaction y", "static_reactions_N.y_N", "N", digits=1),
