@@ -484,13 +484,11 @@ def _ring_panel(ax, h: FigureHistory) -> None:
     for b, name in enumerate(h.names):
         tt, vv = h.trace("ring_speed", b)
         (line,) = ax.plot(tt, vv, lw=0.9, label=f"{name}")
-        ax.axhline(
-            float(h.rolling_speed_rad_s[b]),
-            color=line.get_color(),
-            ls=":",
-            lw=1.0,
-            label=f"{name} rolling",
-        )
+        style = {"color": line.get_color(), "ls": ":", "lw": 1.0, "label": f"{name} rolling"}
+        if "rolling_speed" in h.lo:  # a coast-down: Omega(t) R_j / R_ring
+            ax.plot(*h.trace("rolling_speed", b), **style)
+        else:
+            ax.axhline(float(h.rolling_speed_rad_s[b]), **style)
     ax.set_xlim(0, float(h.t_end_s))
     ax.set_xlabel("t after the AMB failure (s)")
     ax.set_ylabel("inner-ring speed (rad/s)")
