@@ -1,0 +1,82 @@
+"""The figure data of a coast-down (dropsim.figure_history): the rolling speed the ring-speed
+figure draws follows the falling rotor speed, |Omega(t)| R_j / R_ring with Table 2's radii
+(34.5 / 35 mm, 39.5 / 40 mm), in every bin; a constant-speed run keeps the one rolling speed
+of its rated spin."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from dropsim import history as hs
+from dropsim._kernel_layout import N_HISTORY_BEARING
+from dropsim.figure_history import ROLLING
+from dropsim.system import build_system
+
+RHO = np.array([34.5 / 35.0, 39.5 / 40.0])
+
+
+NO_RESULT = SimpleNamespace(peaks=np.zeros((2, 5)), first_contact_step=np.array([-1, -1]))
+
+
+def _figures(system, k: int, omega: np.ndarray | None, chunk: int = 777):
+    """The figure data of k stored rows at rest (1 ms apart) with the rotor speed ``omega``
+    (None: no rotor-speed column, a constant-speed run), streamed in chunks."""
+    t = np.arange(k) * 1e-3
+    n, nb = system.n_dof, len(system.bearings)
+    stream = hs.HistoryStream(system, n_rows=k)
+    for lo in range(0, k, chunk):
+        s = slice(lo, lo + chunk)
+        extra = {} if omega is None else {"rotor_speed_rad_s": omega[s]}
+        m = t[s].size
+        rows = np.zeros((m, nb, N_HISTORY_BEARING))
+        z = np.zeros((m, n))
+        stream(SimpleNamespace(t=t[s], u=z, v=z, bearing_rows=rows, extra=extra))
+    stream.close()
+    return stream.figure_history(NO_RESULT), stream
+
+
+@pytest.fixture(scope="module")
+def system(baseline):
+    return build_system(baseline)
+
+
+@pytest.mark.parametrize("k", [500, 5000])  # a bin of one row, and bins of 5 rows
+def test_the_rolling_speed_follows_the_falling_spin(system, k):
+    t = np.arange(k) * 1e-3
+    omega = -(1884.96 - 300.0 * t)  # spinning the other way: the rolling speed is |Omega| rho
+    h, stream = _figures(system, k, omega)
+    assert stream.final.rotor_speed_rad_s == omega[-1]
+    size = h.bin_rows
+    for b in range(2):
+        tb, lo, hi = h.envelope(ROLLING, b)
+        first = np.arange(0, k, size)
+        last = np.minimum(first + size - 1, k - 1)
+        # |Omega| falls: each bin's largest value at its first row, its smallest at its last
+        np.testing.assert_allclose(hi, np.abs(omega[first]) * RHO[b], rtol=1e-15)
+        np.testing.assert_allclose(lo, np.abs(omega[last]) * RHO[b], rtol=1e-15)
+    np.testing.assert_allclose(h.rolling_speed_rad_s, system.params.rotor.speed_rad_s * RHO)
+
+
+def test_a_constant_speed_run_has_no_rolling_trace(system):
+    h, stream = _figures(system, 100, None)
+    assert ROLLING not in h.lo
+    assert stream.final.rotor_speed_rad_s == system.params.rotor.spin_rad_s
+
+
+def test_the_ring_panel_draws_the_falling_rolling_speed(system):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from dropsim.plots.drop import ring_speed_history
+
+    omega = 1000.0 - 500.0 * np.arange(400) * 1e-3
+    h, _ = _figures(system, 400, omega)
+    ax = ring_speed_history(h)
+    dotted = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
+    assert len(dotted) == 2
+    for b, ln in enumerate(dotted):
+        y = np.asarray(ln.get_ydata(), dtype=float)
+        assert y[0] == pytest.approx(1000.0 * RHO[b]) and y[-1] == pytest.approx(omega[-1] * RHO[b])
