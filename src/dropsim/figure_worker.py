@@ -66,7 +66,16 @@ class FigureWorker:
 
     @classmethod
     def start(cls) -> FigureWorker | None:
-        """Launch the worker, or None where it would not help (one core, switched off)."""
+        """The worker ``start_early`` launched, or a new one; None where it would not help
+        (one core, switched off)."""
+        global _EARLY
+        early, _EARLY = _EARLY, None
+        if early is not None and early._proc.poll() is None:
+            return early
+        return cls._launch()
+
+    @classmethod
+    def _launch(cls) -> FigureWorker | None:
         if os.environ.get(ENV_SWITCH, "1") == "0" or _cores() < 2:
             return None
         env = dict(os.environ, MPLBACKEND="Agg")
@@ -130,6 +139,28 @@ class FigureWorker:
                     fh.close()
             except OSError:
                 pass
+
+
+#: the worker ``start_early`` launched, until a run takes it (``FigureWorker.start``)
+_EARLY: FigureWorker | None = None
+
+
+def start_early() -> None:
+    """Launch the worker now, for a command that will draw figures: its matplotlib import
+    (0.35 s) then runs beside the command's own imports and numba's cache loading instead of
+    after them, and it is ready when the solve ends (on a short drop it was not). The run's
+    ``FigureWorker.start`` takes it; ``discard_early`` ends it when no run did."""
+    global _EARLY
+    if _EARLY is None or _EARLY._proc.poll() is not None:
+        _EARLY = FigureWorker._launch()
+
+
+def discard_early() -> None:
+    """End the worker ``start_early`` launched if no run took it (the command failed)."""
+    global _EARLY
+    early, _EARLY = _EARLY, None
+    if early is not None:
+        early.stop()
 
 
 # ----------------------------------------------------------------------------- worker side

@@ -9,6 +9,7 @@ from typing import Annotated
 import typer
 
 from ..errors import ConfigError, DropSimError
+from ..figure_worker import discard_early, start_early
 from ._app import app
 from ._common import (
     OutOpt,
@@ -127,6 +128,20 @@ def _drop_motion(maneuver, nz, roll_rate, yaw_rate, pitch_rate, lateral_g):
 
 def _run(case, out: Path | None, kind: str, overwrite: bool, figures: bool) -> None:
     """Check, resolve, solve, write and print one case (drop, fly, replay)."""
+    try:
+        _run_case(case, out, kind, overwrite, figures)
+    finally:
+        discard_early()  # a figure worker started for a run that failed before drawing
+
+
+def _figures_early(figures: bool) -> None:
+    """With figures: the figure worker starts importing matplotlib now, while this command
+    imports the solver and loads its kernels (``figure_worker.start_early``)."""
+    if figures:
+        start_early()
+
+
+def _run_case(case, out: Path | None, kind: str, overwrite: bool, figures: bool) -> None:
     from ..pipeline import Progress, run_drop
 
     _checked(case)
@@ -235,6 +250,7 @@ def drop(
     The casing is fixed (n = 1) unless a maneuver file or quick flags say otherwise. Defaults
     come from the parameters (drop-sim params prints them with their sources). With --amb the
     rotor starts levitated and --duration counts from the start of the levitated phase."""
+    _figures_early(figures)
     from ..case import Case
 
     overrides = {
@@ -316,6 +332,7 @@ def fly(
     --amb the rotor flies the maneuver on its AMBs from the flight's first frame (or
     --levitate-from) in the same solution; --fail-at then times the AMB's failure (without it
     only saturation ends levitation) and --duration counts after the failure."""
+    _figures_early(figures)
     from ..case import Case, Flown
     from ..flight import plan_flight
 
@@ -387,6 +404,7 @@ def replay(
     JSBSim's own CSV output begins with the untrimmed state at t = 0; give --fail-at inside
     the flight. For records at the CG, --mount-offset is the engine reference point from the
     CG (summary.json of a fly run gives it as flight.mount_offset_m)."""
+    _figures_early(figures)
     from ..case import Case, Recorded
 
     offset = _offset(mount_offset)
