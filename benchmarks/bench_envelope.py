@@ -3,7 +3,8 @@
 on two, the speed-up against the speed issue's >= 1.8x one core, and cases per minute per
 core.
 
-    python benchmarks/bench_envelope.py [--spec NAME] [--duration S] [--workers N] [--json PATH]
+    python benchmarks/bench_envelope.py [--spec NAME] [--duration S] [--workers N]
+                                        [--repeats R] [--json PATH]
 
 - *one core*: ``run_sweep(plan, workers=1)``, the cases one after the other in this process,
   pinned to one CPU, after a warm-up sweep of the same cases at 0.01 s (numba's cache loaded,
@@ -12,6 +13,9 @@ core.
   that ``drop-sim envelope`` uses, on all CPUs; its wall includes starting the N worker
   processes (imports, numba cache loading), as a user pays it.
 
+Both run ``--repeats`` times (default 3), alternating one core / N workers, and the medians
+are compared: this VM's speed drifts by up to 30 % over a minute (another guest on the
+host's core), and one pair of runs gave speed-ups from 1.5x to 2.3x on the same code.
 The same plan (the same 63 cases) runs in both, each into a fresh folder, so every case is
 computed; ``results.parquet`` of both runs must be equal (the rows are deterministic).
 Wall = ``SweepReport.wall_s`` (planning not timed); speed-up = wall(1) / wall(N);
@@ -56,6 +60,7 @@ def main() -> None:
     ap.add_argument("--spec", default="envelope_18000rpm", help="shipped spec or path")
     ap.add_argument("--duration", type=float, default=None, help="override s per case")
     ap.add_argument("--workers", type=int, default=os.cpu_count() or 2)
+    ap.add_argument("--repeats", type=int, default=3, help="alternating pairs of runs")
     ap.add_argument("--json", default=None, help="write the rows to this file")
     args = ap.parse_args()
 
@@ -87,20 +92,36 @@ def main() -> None:
         one_cpu = {min(all_cpus)}
         os.sched_setaffinity(0, one_cpu)
         sw.run_sweep(sw.plan_sweep(spec.with_duration(0.01)), root / "warmup", workers=1)
-        serial = sw.run_sweep(plan, root / "one", workers=1)
-        os.sched_setaffinity(0, all_cpus)
-        pool = sw.run_sweep(plan, root / "pool", workers=args.workers)
-        for rep in (serial, pool):
-            assert rep.n_run == n and rep.n_failed == 0, rep
-        same = pq.read_table(serial.results).equals(pq.read_table(pool.results))
-        w1, w2 = case_walls(root / "one"), case_walls(root / "pool")
-    speedup = serial.wall_s / pool.wall_s
+        walls1: list[float] = []
+        walls2: list[float] = []
+        w1: list[float] = []
+        w2: list[float] = []
+        same = True
+        for k in range(args.repeats):
+            os.sched_setaffinity(0, one_cpu)
+            serial = sw.run_sweep(plan, root / f"one{k}", workers=1)
+            os.sched_setaffinity(0, all_cpus)
+            pool = sw.run_sweep(plan, root / f"pool{k}", workers=args.workers)
+            for rep in (serial, pool):
+                assert rep.n_run == n and rep.n_failed == 0, rep
+            same &= pq.read_table(serial.results).equals(pq.read_table(pool.results))
+            walls1.append(serial.wall_s)
+            walls2.append(pool.wall_s)
+            w1 += case_walls(root / f"one{k}")
+            w2 += case_walls(root / f"pool{k}")
+            print(
+                f"  pair {k + 1}: one core {serial.wall_s:.2f} s, {args.workers} workers "
+                f"{pool.wall_s:.2f} s: {serial.wall_s / pool.wall_s:.2f}x"
+            )
+    wall1, wall2 = statistics.median(walls1), statistics.median(walls2)
+    speedup = wall1 / wall2
     cores = min(args.workers, len(all_cpus))
-    rate1 = 60.0 * n / serial.wall_s
-    rate2 = 60.0 * n / pool.wall_s
-    print(f"  one core (in process, pinned): {serial.wall_s:7.2f} s wall, {rate1:6.1f} cases/min")
+    rate1 = 60.0 * n / wall1
+    rate2 = 60.0 * n / wall2
+    print(f"  medians of {args.repeats} runs each:")
+    print(f"  one core (in process, pinned): {wall1:7.2f} s wall, {rate1:6.1f} cases/min")
     print(
-        f"  {args.workers} workers (spawn pool):         {pool.wall_s:7.2f} s wall, "
+        f"  {args.workers} workers (spawn pool):         {wall2:7.2f} s wall, "
         f"{rate2:6.1f} cases/min = {rate2 / cores:.1f} cases/min/core"
     )
     print(
@@ -122,13 +143,15 @@ def main() -> None:
             "target": TARGET_SPEEDUP,
             "ratio": speedup / TARGET_SPEEDUP,
             "higher_is_better": True,
-            "note": f"1 core {serial.wall_s:.1f} s, {cores} cores {pool.wall_s:.1f} s; "
-            f"{rate1:.0f} / {rate2 / cores:.0f} cases/min/core",
+            "note": f"1 core {wall1:.1f} s, {cores} cores {wall2:.1f} s (medians of "
+            f"{args.repeats}); {rate1:.0f} / {rate2 / cores:.0f} cases/min/core",
         }
         raw = {
             "n": n,
-            "wall_one_s": serial.wall_s,
-            "wall_pool_s": pool.wall_s,
+            "wall_one_s": wall1,
+            "wall_pool_s": wall2,
+            "walls_one_s": walls1,
+            "walls_pool_s": walls2,
             "workers": args.workers,
             "case_median_one_s": statistics.median(w1),
             "case_median_pool_s": statistics.median(w2),

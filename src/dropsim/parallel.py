@@ -123,7 +123,10 @@ class SerialRunner(Runner):
 #: larger pools this process is kept free for its own work (a row per finished item).
 SHARE_MAX_WORKERS = 4
 #: Items queued per started worker when this process works too: one running and one waiting,
-#: so that a worker never waits for this process to finish its own item.
+#: so that a worker never waits for this process to finish its own item. Once no more than
+#: that many items are left to hand out, each worker gets one at a time: an item queued
+#: behind a running one cannot be taken back, and at the end this process waited for two
+#: (0.4 s of a 6 s envelope on two cores) where it could have run one of them itself.
 SHARE_QUEUE = 2
 
 
@@ -168,6 +171,7 @@ class PoolRunner(Runner):
             yield from self._shared(fn, items, progress)
             return
         ex = self._executor(min(self.workers, len(items)))
+        done = False
         try:
             futs = {ex.submit(fn, item): i for i, item in enumerate(items)}
             for n, fut in enumerate(futures_done(futs), start=1):
@@ -185,8 +189,9 @@ class PoolRunner(Runner):
                 if progress is not None:
                     progress(n, len(items))
                 yield o
+            done = True
         finally:
-            ex.shutdown(wait=True, cancel_futures=True)
+            _shut(ex, done)
 
     def _shared(self, fn, items, progress):
         """``as_completed`` with this process as one of the workers (class docstring)."""
@@ -197,6 +202,7 @@ class PoolRunner(Runner):
         ex = self._executor(started)
         futs: dict[Any, int] = {}
         nxt = n = 0
+        done = False
 
         lost = WorkerLost(
             "a worker process died (out of memory, killed, or it could not start: a script "
@@ -213,7 +219,9 @@ class PoolRunner(Runner):
 
         try:
             while n < len(items):
-                while nxt < len(items) and len(futs) < SHARE_QUEUE * started:
+                left = len(items) - nxt
+                depth = SHARE_QUEUE * started if left > SHARE_QUEUE * started else started
+                while nxt < len(items) and len(futs) < depth:
                     try:
                         futs[ex.submit(fn, items[nxt])] = nxt
                     except BrokenProcessPool:  # a worker died since the last check
@@ -233,8 +241,17 @@ class PoolRunner(Runner):
                     if progress is not None:
                         progress(n, len(items))
                     yield o
+            done = True
         finally:
-            ex.shutdown(wait=True, cancel_futures=True)
+            _shut(ex, done)
+
+
+def _shut(ex: Any, done: bool) -> None:
+    """Shut the pool ``ex`` down: after the last outcome without waiting for its workers to
+    exit (0.17 s, a tenth of the pool's overhead on a 63-case envelope; they exit on their
+    own, or with this process); after an error or an interrupt waiting, queued items
+    cancelled."""
+    ex.shutdown(wait=not done, cancel_futures=True)
 
 
 @dataclass(frozen=True)
