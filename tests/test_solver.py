@@ -252,6 +252,53 @@ def test_results_match_the_landed_solver(baseline, case):
     np.testing.assert_allclose(r.v[-1][S[:, 4]], ref["ring_speed"], rtol=1e-7)
 
 
+# The whole event (levitated on the AMBs under the synthetic maneuver, power loss at 2 ms,
+# coast-down: AMB currents, free spin, energy ledger), 20 ms, as computed by the solver at
+# commit f443292 (before the speed work of that issue's last event rows; not an independent
+# result: it guards those changes against changing the answer). Per bearing: peak Fn (N),
+# its time (s), peak penetration (m), contact steps, first contact step; at 20 ms: journal
+# y, z and inner ring y, z (m), ring speed (rad/s); rotor speed (rad/s); friction heat (J).
+EVENT_REF = dict(
+    Fn=(2059.1857611244004, 2438.115813344023),
+    t_Fn=(0.00713, 0.00886),
+    delta=(6.30186051511658e-06, 7.272907027904994e-06),
+    contact_steps=(429, 414),
+    first_contact=(671, 853),
+    u=(
+        (-0.00020511144399522048, -0.000154828037664077,
+         -3.1904478230805727e-06, -3.616459553339582e-06),
+        (-9.423198701604336e-05, -0.0002217713608492941,
+         -1.2934556924462423e-08, -5.4488874568495935e-08),
+    ),
+    ring_speed=(1110.7866473282147, 731.5411862517226),
+    rotor_speed=1884.2597337755335,
+    friction_J=(22.744534428364215, 25.697554469197076),
+)  # fmt: skip
+
+
+def test_event_results_match_the_solver_before_its_speed_work(baseline):
+    """The event path (AMBs, power loss, free spin, ledger) against the numbers above, to the
+    tolerances of the landed-solver test: peak Fn to 1e-7 relative, displacements to
+    1e-10 m, ring and rotor speeds and heat to 1e-7 relative."""
+    from dropsim.event import EventOptions
+
+    ref = EVENT_REF
+    p = baseline.replace(**{"solver.duration_s": 0.02})
+    ev = EventOptions(amb=True, fail_at_s=0.002, coast_down=True)
+    r = simulate(p, synthetic_profile(0.02), event=ev)
+    S = r.system.contact_dofs
+    np.testing.assert_allclose(r.peaks[:, 0], ref["Fn"], rtol=1e-7)
+    np.testing.assert_allclose(r.peaks[:, 1], ref["t_Fn"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r.peaks[:, 2], ref["delta"], rtol=0, atol=1e-10)
+    assert r.contact_steps.tolist() == list(ref["contact_steps"])
+    assert r.first_contact_step.tolist() == list(ref["first_contact"])
+    np.testing.assert_allclose(r.u[-1][S[:, :4]], ref["u"], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(r.v[-1][S[:, 4]], ref["ring_speed"], rtol=1e-7)
+    assert r.event["rotor_speed"]["final_rad_s"] == pytest.approx(ref["rotor_speed"], rel=1e-7)
+    heat = [b["friction_J"] for b in r.event["energy"]["bearings"]]
+    np.testing.assert_allclose(heat, ref["friction_J"], rtol=1e-7)
+
+
 # --------------------------------------------------------------------- streaming, errors
 def test_history_streams_to_a_sink_in_chunks(baseline):
     """integrate hands every chunk's stored rows to the sink as they are computed; with

@@ -30,15 +30,15 @@ state (``_record_kernels.snapshot``); every ``decimation``-th step is stored
 numba's cache keys the loop on this file alone; ``dropsim._kernel_cache`` clears it at import
 when any kernel source changed.
 
-Why the phases are inner functions of ``run_chunk``: numba inlines them into the time loop,
-and they read the named tuples ``run_chunk`` was given (borrowed, never copied). Written as
-module-level functions taking those tuples, each call cost about 0.7 us of reference
-counting (measured; the step itself is about 2 us), because an array read from a tuple
-that is a parameter of an inlined function is counted on every access. For the same reason
-the phases read arrays through their tuple (``wk.u1[i]``, ``ops.AaccT[lvl, j, i]``) and
-take no slices. The building blocks below them (``_linalg_kernels``, ``_contact_kernels``,
-``_maneuver_kernels``, ``_record_kernels``, ``_event_kernels``) take plain arrays; the work
-arrays are ``_kernel_layout.Work``. Imports only math, numpy, numba.
+The loop is compiled without numba's reference counting (``_nrt=False``): it allocates
+nothing (an allocation in it would not compile) and only borrows the arrays of its tuples,
+and with counting every array handed to an inlined building block cost an atomic increment
+and decrement, a third of the step (perf: 6.6 -> 4.6 us a step after a power loss, 2.0 ->
+1.4 us on the fixed base; results the same to the bit). The phases are inner functions of
+``run_event_chunk``, inlined into the loop, that read the named tuples (``wk.u1[i]``,
+``ops.AaccT[lvl, j, i]``) and take no slices; the building blocks below them
+(``_linalg_kernels``, ``_contact_kernels``, ``_maneuver_kernels``, ``_record_kernels``,
+``_event_kernels``) take plain arrays. Imports only math, numpy, numba.
 """
 
 from __future__ import annotations
@@ -130,7 +130,7 @@ def run_chunk(n_steps, model, sched, settings, ops, st, out, wk):
     run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev)
 
 
-@njit(cache=True, fastmath=False)
+@njit(cache=True, fastmath=False, _nrt=False)  # type: ignore[call-overload]  # numba-only option
 def run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev):
     """Advance the solution by ``n_steps`` base steps of dts[0] (module docstring). Stops at
     the first base step that fails at every sub-step level: counters[CNT_STATUS] and
