@@ -69,9 +69,38 @@ def test_whirl_direction_is_relative_to_the_spin(baseline):
         )  # fmt: skip
 
 
+def test_a_reversed_spin_rolls_its_rings_the_other_way(baseline):
+    """Spinning about -x_B (0.2 s fixed-base drop at 18 000 r/min), the mirror image in the
+    x-z plane of the +x_B run (y -> -y, unbalance phase 180 deg - phase): the rolling ring
+    speed is -Omega R_j / R_ring with Table 2's radii (34.5 / 35 mm, 39.5 / 40 mm), the
+    rings spin up towards it on the same (negative) side, and ring and rolling speeds are
+    the +x_B run's negated."""
+    p = baseline.replace(**{"solver.duration_s": 0.2})
+    mirror = {
+        f"rotor.disks[{i}].unbalance_phase_deg": 180.0 - d.unbalance_phase_deg
+        for i, d in enumerate(p.rotor.disks)
+    }
+    a = summary(simulate(p))
+    b = summary(simulate(p.replace(**{"rotor.spin_direction": -1, **mirror})))
+    omega = 18000.0 * np.pi / 30.0
+    for ba, bb, rho in zip(a["bearings"], b["bearings"], (34.5 / 35.0, 39.5 / 40.0), strict=True):
+        assert bb["rolling_ring_speed_rad_s"] == pytest.approx(-omega * rho, rel=1e-14)
+        assert bb["rolling_ring_speed_rad_s"] == -ba["rolling_ring_speed_rad_s"]
+        # near rolling at 0.2 s: within 0.5 % of it, on its side (0.2 % / 0.02 % measured)
+        assert bb["final_ring_speed_rad_s"] == pytest.approx(
+            bb["rolling_ring_speed_rad_s"], rel=5e-3
+        )
+        # the peak (at the spin-up) mirrors to round-off; by 0.2 s the dry-friction
+        # contact has amplified the mirrored runs' round-off to ~2e-4 in the final speed
+        assert bb["max_ring_speed_rad_s"] == pytest.approx(-ba["max_ring_speed_rad_s"], rel=1e-7)
+        assert bb["final_ring_speed_rad_s"] == pytest.approx(
+            -ba["final_ring_speed_rad_s"], rel=1e-3
+        )
+
+
 def test_a_coast_down_reports_its_rolling_speed_and_whirl_at_the_falling_spin(baseline):
     """A short coast-down on held rings (1 000 r/min, 0.1 s: the spin falls about 1 % under
-    the journal friction): the rolling ring speed is |Omega| R_j / R_ring with Omega of the
+    the journal friction): the rolling ring speed is Omega R_j / R_ring with Omega of the
     history's last row and Table 2's radii (34.5 / 35 mm, 39.5 / 40 mm), not the starting
     speed; each window's ratio divides by the trapezoidal mean of the stored rotor speed
     over its rows; a streamed run gives the same summary."""

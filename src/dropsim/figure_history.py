@@ -3,9 +3,10 @@ come: per bin of rows (about ``FIGURE_BINS`` bins) the minimum and maximum of ea
 peak lost), orbit rows strided to what a 1 600-pixel figure shows, and the first impact at
 full stored resolution; bounded whatever the duration (``history.HistoryStream`` feeds it).
 
-The rolling speed |Omega| R_j / R_ring (the inner-ring speed at which the journal stops
-slipping on it) is ``rolling_speed_rad_s`` at the rotor's starting speed; where the rotor
-speed is a state (a coast-down) it is also a trace, ``rolling_speed``, that follows Omega(t).
+The rolling speed Omega R_j / R_ring (the inner-ring speed at which the journal stops
+slipping on it; signed like the ring speeds: negative for ``rotor.spin_direction = -1``) is
+``rolling_speed_rad_s`` at the rotor's starting speed; where the rotor speed is a state (a
+coast-down) it is also a trace, ``rolling_speed``, that follows the signed Omega(t).
 """
 
 from __future__ import annotations
@@ -59,8 +60,8 @@ class FigureHistory:
 
     names: tuple[str, ...]
     clearance_m: np.ndarray
-    rolling_speed_rad_s: np.ndarray  # (nb,) at the starting speed (coast-down: trace ROLLING)
-    speed_rad_s: float
+    rolling_speed_rad_s: np.ndarray  # (nb,) signed, at the starting speed (coast-down: ROLLING)
+    speed_rad_s: float  # |Omega| at the start
     dt_s: float
     stored_interval_s: float
     t_end_s: float
@@ -100,7 +101,7 @@ class FigureHistory:
 #: Traces the figures draw: journal minus inner ring (y, z, radius; m), ring speed (rad/s),
 #: window-peak normal force (N); and, where the rotor speed is a state, ``ROLLING`` (rad/s).
 TRACES = ("y_rel", "z_rel", "e_rel", "ring_speed", "Fn_window_peak")
-#: The trace of the rolling speed |Omega(t)| R_j / R_ring (coast-down runs only).
+#: The trace of the rolling speed Omega(t) R_j / R_ring, signed (coast-down runs only).
 ROLLING = "rolling_speed"
 
 
@@ -158,8 +159,9 @@ class _FigureStream:
         self.clearance = np.array([b.clearance for b in system.bearings], dtype=float)
         # R_j / R_ring: the ring speed per unit rotor speed when the contact rolls
         self.rho = np.array([b.journal_radius / b.ring_radius for b in system.bearings])
+        # signed (spin_direction x |Omega|), as the ring speeds it is drawn against
         self.rolling = np.array(
-            [p.rotor.speed_rad_s * b.journal_radius / b.ring_radius for b in system.bearings],
+            [p.rotor.spin_rad_s * b.journal_radius / b.ring_radius for b in system.bearings],
             dtype=float,
         )
         self.speed = float(p.rotor.speed_rad_s)
@@ -207,7 +209,7 @@ class _FigureStream:
             "Fn_window_peak": wp,
         }
         if speed is not None:
-            traces[ROLLING] = np.abs(np.asarray(speed, dtype=float))[:, None] * self.rho
+            traces[ROLLING] = np.asarray(speed, dtype=float)[:, None] * self.rho  # signed
         self.bins.add(t, traces)
         sel = np.arange(self.rows, self.rows + t.size) % self.stride == 0
         self.orbit_t.append(t[sel])

@@ -187,10 +187,10 @@ def summary(
                 # the last stored row of the history (solver.history_end_s)
                 "final_ring_speed_rad_s": float(final.ring_speed_rad_s[b]),
                 "max_ring_speed_rad_s": float(result.peaks[b, 4]),
-                # |Omega| R_j / R_ring at the same row: the rotor speed there, which a
-                # coast-down has slowed from rotor.speed_rad_s
+                # Omega R_j / R_ring at the same row: the signed rotor speed there (the sign
+                # of the ring speeds; a coast-down has slowed it from rotor.spin_rad_s)
                 "rolling_ring_speed_rad_s": float(
-                    abs(final.rotor_speed_rad_s) * brg.journal_radius / brg.ring_radius
+                    final.rotor_speed_rad_s * brg.journal_radius / brg.ring_radius
                 ),
                 "clearance_m": float(brg.clearance),
                 "contact_stiffness_N_m_n": float(brg.Kc),
