@@ -153,7 +153,9 @@ def ring_split(
     alone would outweigh Table 2's mass they are scaled down to it.
     """
     if b.inner_ring_mass_kg is not None:
-        return b.inner_ring_mass_kg, b.outer_ring_mass_kg, b.inner_ring_inertia_kg_m2  # type: ignore[return-value]
+        mo, j = b.outer_ring_mass_kg, b.inner_ring_inertia_kg_m2
+        assert mo is not None and j is not None  # BearingParams: the three come together
+        return b.inner_ring_mass_kg, mo, j
     d = b.inner_diameter_mm * 1e-3
     D = b.outer_diameter_mm * 1e-3
     w = b.width_m

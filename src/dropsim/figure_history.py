@@ -253,9 +253,10 @@ class _FigureStream:
             if f.size:
                 self.t_fn[b] = float(rows[f[0], 0])
         anchor = self.t_fn[b]
-        t_w = float(self.t_wp[b])  # type: ignore[arg-type]
-        end = (min(anchor, t_w + ZOOM_CAPTURE_MAX_S) if anchor is not None
-               else t_w + ZOOM_CAPTURE_MAX_S) + ZOOM_AFTER_S  # fmt: skip
+        first_wp = self.t_wp[b]
+        assert first_wp is not None  # set when the capture began (above or in an earlier call)
+        cap_end = first_wp + ZOOM_CAPTURE_MAX_S
+        end = (min(anchor, cap_end) if anchor is not None else cap_end) + ZOOM_AFTER_S
         inside = rows[:, 0] <= end
         self.capture[b].append(rows[inside])
         if not inside.all():

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .maneuver_terms import shape_function_derivatives, shape_functions
-from .params import Params
+from .params import DiskParams, Params, RotorParams
 
 DOF_PER_NODE = 4
 
@@ -253,6 +253,19 @@ def add_disk(M: np.ndarray, G: np.ndarray, node: int, m: float, Id: float, Ip: f
     G[k + 3, k + 2] -= Ip
 
 
+def _disk_inertia(r: RotorParams, disk: DiskParams) -> tuple[float, float, float]:
+    """Mass (kg), diametral and polar inertia (kg m^2) of a disk: from its geometry, or as
+    given (``DiskParams`` takes all of one form and none of the other)."""
+    if disk.from_geometry:
+        d_o, d_i, t = disk.outer_diameter_mm, disk.inner_diameter_mm, disk.thickness_mm
+        assert d_o is not None and d_i is not None and t is not None
+        rho = r.material(disk.material).density_kg_m3
+        return disk_properties(rho, d_o * 1e-3, d_i * 1e-3, t * 1e-3)
+    m, idiam, ip = disk.mass_kg, disk.Id_kg_m2, disk.Ip_kg_m2
+    assert m is not None and idiam is not None and ip is not None
+    return m, idiam, ip
+
+
 def build_rotor(params: Params) -> RotorModel:
     """Assemble the rotor of ``params.rotor``: elements (each with its material, hollow or
     tapered), rigid disks (mass from geometry or given), unbalance; SI from the parameters'
@@ -302,16 +315,7 @@ def build_rotor(params: Params) -> RotorModel:
     us = np.zeros(n)
     dm, did, dip, dn = [], [], [], []
     for disk in r.disks:
-        if disk.from_geometry:
-            rho = r.material(disk.material).density_kg_m3
-            m, idiam, ip = disk_properties(
-                rho,
-                disk.outer_diameter_mm * 1e-3,  # type: ignore[operator]
-                disk.inner_diameter_mm * 1e-3,  # type: ignore[operator]
-                disk.thickness_mm * 1e-3,  # type: ignore[operator]
-            )
-        else:
-            m, idiam, ip = disk.mass_kg, disk.Id_kg_m2, disk.Ip_kg_m2  # type: ignore[assignment]
+        m, idiam, ip = _disk_inertia(r, disk)
         add_disk(M, G, disk.node, m, idiam, ip)
         k = DOF_PER_NODE * disk.node
         if disk.unbalance_kg_m is not None:

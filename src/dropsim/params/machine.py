@@ -129,10 +129,11 @@ class DiskParams(StrictModel):
 
     @model_validator(mode="after")
     def _one_form(self) -> DiskParams:
-        geo = (self.inner_diameter_mm, self.outer_diameter_mm, self.thickness_mm)
+        inner, outer, thickness = self.inner_diameter_mm, self.outer_diameter_mm, self.thickness_mm
+        geo = (inner, outer, thickness)
         direct = (self.mass_kg, self.Id_kg_m2, self.Ip_kg_m2)
         if all(v is None for v in direct):
-            if any(v is None for v in geo):
+            if inner is None or outer is None or thickness is None:
                 missing = next(k for k, v in zip(_DISK_GEOMETRY, geo, strict=True) if v is None)
                 raise _at(
                     missing,
@@ -140,7 +141,7 @@ class DiskParams(StrictModel):
                     "missing: give inner_diameter_mm, outer_diameter_mm and thickness_mm, or "
                     "mass_kg, Id_kg_m2 and Ip_kg_m2",
                 )
-            if not self.inner_diameter_mm < self.outer_diameter_mm:  # type: ignore[operator]
+            if not inner < outer:
                 raise _at(
                     "inner_diameter_mm", self.inner_diameter_mm, "must be < outer_diameter_mm"
                 )
