@@ -11,11 +11,12 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import ParamSpec, TypeVar
 
 from ..errors import ProfileError
 
-F = TypeVar("F", bound=Callable[..., Any])
+P = ParamSpec("P")
+R = TypeVar("R")
 
 #: Standard gravity, m/s^2 (exact by definition, 3rd CGPM 1901); also the meaning of "g".
 STANDARD_GRAVITY_M_S2 = 9.80665
@@ -80,11 +81,11 @@ def one_line(text: str) -> str:
     return text.translate(_LINE_BREAKS)
 
 
-def one_line_errors(func: F) -> F:
+def one_line_errors(func: Callable[P, R]) -> Callable[P, R]:
     """Decorator of the public readers: a ``ProfileError`` leaves them on one line."""
 
     @functools.wraps(func)
-    def wrapper(*args: Any, **kwargs: Any) -> Any:
+    def wrapper(*args: P.args, **kwargs: P.kwargs) -> R:
         try:
             return func(*args, **kwargs)
         except ProfileError as exc:
@@ -93,4 +94,4 @@ def one_line_errors(func: F) -> F:
                 raise
             raise type(exc)(one_line(text)) from None
 
-    return wrapper  # type: ignore[return-value]
+    return wrapper

@@ -33,7 +33,7 @@ from typing import Any
 
 from .. import fsio
 from ..errors import ConfigError, DropSimError
-from ..parallel import DaskOptions, WorkerLost, make_runner, one_line
+from ..parallel import DaskOptions, DaskRunner, WorkerLost, make_runner, one_line
 from .dataset import (
     merge_results,
     row_metrics,
@@ -191,7 +191,8 @@ def run_sweep(
     cluster = None
     if dask is not None and dask.wanted:  # an unreachable cluster: found before any folder
         cluster = make_runner(workers, dask, len(plan.tasks))
-        cluster.connect()  # type: ignore[attr-defined]
+        assert isinstance(cluster, DaskRunner)  # make_runner's runner for a wanted cluster
+        cluster.connect()
     cases = out / "cases"
     try:
         cases.mkdir(parents=True, exist_ok=True)
@@ -239,7 +240,7 @@ def _run(plan, out, workers, dask, progress, retry_failed, notes, cluster=None) 
     n_run = 0
     try:
         for o in runner.as_completed(run_case, todo):
-            row = o.value if o.ok else error_row(o.item, o.error)  # type: ignore[arg-type]
+            row = o.value if o.error is None else error_row(o.item, o.error)  # o.ok
             write_row(cases, row, schema)
             n_run += 1
             n_done += 1
