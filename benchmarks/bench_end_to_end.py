@@ -111,6 +111,10 @@ print("PHASES " + json.dumps(acc))
 
 def _env(src: str | None) -> dict[str, str]:
     env = dict(os.environ, MPLBACKEND="Agg")
+    # a user's Python keeps the compiled bytecode of what it imports (pip compiles an
+    # installed package, an editable one is compiled at its first import); a sandbox that
+    # sets PYTHONDONTWRITEBYTECODE compiles drop-sim's sources again at every start (0.04 s)
+    env.pop("PYTHONDONTWRITEBYTECODE", None)
     if src:
         env["PYTHONPATH"] = src + os.pathsep + env.get("PYTHONPATH", "")
     return env
