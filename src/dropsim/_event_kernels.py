@@ -153,6 +153,19 @@ def amb_forces(ap, uS, k0, cur1, fS, Kt):
 
 
 @njit(cache=True, fastmath=False, inline="always")
+def newton_size(cur1, nSc, nS):
+    """The Newton set of a step: all nS DOFs of S, or its contact part S[:nSc] while no AMB
+    coil carries current (after a power loss): the AMB nodes' force is then 0 whatever
+    their displacement, so their rows are no unknowns (the same contact forces, half the
+    work of the 14 x 14 Newton)."""
+    for a in range(cur1.shape[0]):
+        for j in range(4):
+            if cur1[a, j] != 0.0:
+                return nS
+    return nSc
+
+
+@njit(cache=True, fastmath=False, inline="always")
 def amb_newton_columns(Pss, lvl, Kt, k0, alpha, Jm):
     """The AMB columns of the Newton matrix, Jm[:, k0 + 2a + j] = -(1 + alpha) (P_SS D)[:, .]
     with D the AMB's 2 x 2 force tangent (no velocity dependence)."""

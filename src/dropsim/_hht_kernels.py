@@ -61,6 +61,7 @@ from ._event_kernels import (
     keep_powers,
     ledger_mode_of,
     ledger_stiffness,
+    newton_size,
     spin_rate,
     unbalance_functions,
 )
@@ -108,8 +109,9 @@ from ._linalg_kernels import (
     band_matvec2_neg_r,
     band_ranges,
     band_ranges_all,
+    column_axpy,
     column_ranges,
-    dense_matvec_t,
+    dense_matvec_t_cols,
     drift_force,
     eq8_coefficients,
     interp_table,
@@ -177,10 +179,9 @@ def run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev):
             for k in range(nX):
                 cX[k] = wk.row[sched.xmap[k]]
 
-    def predictor(lvl, t0, h, active, free):
+    def predictor(lvl, t0, h, active, free, nN):
         """Step 1: a_lin = A'^-1 b, the end acceleration without the step's contact force;
-        also wS, vtil and the Newton start uS on the contact DOFs. ``free``: the spin
-        follows its torques (the unbalance at its integrated phase)."""
+        wS, vtil and the Newton start uS on S[:nN]. ``free``: the spin follows its torques."""
         a1c = gamma / (beta * h)
         bh2 = beta * h * h
         t1 = t0 + h
@@ -238,25 +239,26 @@ def run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev):
                 else:
                     wk.g1[i] = st.g[i]
                 wk.b[i] += (1.0 + alpha) * wk.g1[i] - alpha * st.g[i]
-        dense_matvec_t(ops.AaccT, lvl, wk.b, wk.alin)  # whole: column ranges did not pay
-        for k in range(nS):
+        dense_matvec_t_cols(ops.AaccT, lvl, wk.b, wk.alin, wk.col_lo, wk.col_hi)
+        for k in range(nN):
             i = model.S[k]
             wk.wS[k] = wk.ut[i] + bh2 * wk.alin[i]
             # v(u) = a1 u + vtil on the contact DOFs
             wk.vtil[k] = wk.vt[i] - a1c * wk.ut[i]
         # Newton starts from the contact force extrapolated from the two previous steps
         # (column by column of P_SS, skipping zero forces: the same sums, term for term)
-        for k in range(nS):
+        for k in range(nN):
             wk.uS[k] = wk.wS[k]
-        for m in range(nS):
+        for m in range(nN):
             x = 2.0 * st.fc[m] - wk.fc_old[m]
             if x != 0.0:
-                for k in range(nS):
+                for k in range(nN):
                     wk.uS[k] += (1.0 + alpha) * ops.PssT[lvl, m, k] * x
-        if na > 0:
-            # the AMB forces with the step's coil currents (known: they follow their held
-            # references exactly) at the start instead of extrapolated: their change at a
-            # controller sample is a kink no extrapolation follows, and the force hardly
+        for k in range(nN, nS):
+            wk.fS[k] = 0.0  # AMBs without current: no force
+        if nN > nSc:
+            # the AMB forces with the step's (known) coil currents at the start, not
+            # extrapolated: their change at a controller sample is a kink, and the force hardly
             # depends on the position, so Newton usually converges at its first evaluation
             amb_forces(ev.amb_p, wk.uS, nSc, ev.amb_cur1, wk.fS, ev.amb_K)
             for m in range(nSc, nS):
@@ -265,18 +267,17 @@ def run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev):
                     for k in range(nS):
                         wk.uS[k] += (1.0 + alpha) * ops.PssT[lvl, m, k] * x
 
-    def newton_matrix(lvl):
-        """Jm = I - (1 + alpha) P_SS D, D block-diagonal per bearing; a bearing out of
-        contact has only its ring-speed entry D[4, 4] (drag torque): its other columns
-        are 0."""
-        for k in range(nS):
-            for m in range(nS):
+    def newton_matrix(lvl, nN):
+        """Jm = I - (1 + alpha) P_SS D on S[:nN], D block-diagonal per bearing; out of
+        contact only its ring-speed entry D[4, 4] (drag torque): other columns 0."""
+        for k in range(nN):
+            for m in range(nN):
                 wk.Jm[k, m] = 0.0
         for bm in range(nb):
             base = N_CONTACT_DOF * bm
             if wk.outb[bm, HB_FN] > 0.0:
                 for jm in range(N_CONTACT_DOF):
-                    for k in range(nS):
+                    for k in range(nN):
                         s = 0.0
                         for i in range(N_CONTACT_DOF):
                             s += ops.Pss[lvl, k, base + i] * wk.D[bm, i, jm]
@@ -284,36 +285,35 @@ def run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev):
             else:
                 jm = base + CD_RING_ANGLE
                 d = wk.D[bm, CD_RING_ANGLE, CD_RING_ANGLE]
-                for k in range(nS):
+                for k in range(nN):
                     wk.Jm[k, jm] = -(1.0 + alpha) * (ops.Pss[lvl, k, jm] * d)
-        if na > 0:
+        if nN > nSc:
             amb_newton_columns(ops.Pss, lvl, ev.amb_K, nSc, alpha, wk.Jm)
-        for k in range(nS):
+        for k in range(nN):
             wk.Jm[k, k] += 1.0
 
-    def contact_newton(lvl, a1c, spin):
-        """Step 2: Newton on the contact DOFs (and the AMB nodes), uS = wS + (1 + alpha) P_SS
-        f(uS, a1 uS + vtil), from the current wk.uS; converged when the residual is below the
-        tolerance (wk.fS and wk.outb are then those of the returned uS). ``spin``: Omega at
-        the step's end (the journal's surface speed). Returns (status, residual)."""
+    def contact_newton(lvl, a1c, spin, nN):
+        """Step 2: Newton on S[:nN] (contact DOFs, AMB nodes), uS = wS + (1 + alpha) P_SS
+        f(uS, a1 uS + vtil), from wk.uS; converged when the residual is below the tolerance
+        (wk.fS, wk.outb: those of the returned uS). ``spin``: Omega at the step's end."""
         res = 0.0
         for _it in range(settings.newton_maxit):
-            for k in range(nS):
+            for k in range(nN):
                 wk.vS[k] = a1c * wk.uS[k] + wk.vtil[k]
             all_bearing_forces(wk.uS, wk.vS, model.bp, spin, wk.fS, wk.Kt, wk.Ct, wk.outb)
-            if na > 0:
+            if nN > nSc:
                 amb_forces(ev.amb_p, wk.uS, nSc, ev.amb_cur1, wk.fS, ev.amb_K)
             st.counters[CNT_NEWTON_ITERATIONS] += 1
             res = 0.0
             # residual column by column of P_SS (zero forces skipped: the same sums)
-            for k in range(nS):
+            for k in range(nN):
                 wk.R[k] = wk.uS[k] - wk.wS[k]
-            for m in range(nS):
+            for m in range(nN):
                 fm = wk.fS[m]
                 if fm != 0.0:
-                    for k in range(nS):
+                    for k in range(nN):
                         wk.R[k] -= (1.0 + alpha) * ops.PssT[lvl, m, k] * fm
-            for k in range(nS):
+            for k in range(nN):
                 a = abs(wk.R[k])
                 wk.R[k] = -wk.R[k]
                 if a > res or a != a:
@@ -326,11 +326,11 @@ def run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev):
                 for i in range(N_CONTACT_DOF):
                     for j in range(N_CONTACT_DOF):
                         wk.D[b, i, j] = wk.Kt[b, i, j] + a1c * wk.Ct[b, i, j]
-            newton_matrix(lvl)
-            if not solve_sparse_columns(wk.Jm, wk.R, wk.dU, wk.idx, wk.Jsub, wk.Rsub, wk.xsub):
+            newton_matrix(lvl, nN)
+            if not solve_sparse_columns(wk.Jm, wk.R, wk.dU, wk.idx, wk.Jsub, wk.Rsub, wk.xsub, nN):
                 break
             st.counters[CNT_LINEAR_SOLVES] += 1
-            for k in range(nS):
+            for k in range(nN):
                 wk.uS[k] += wk.dU[k]
         return STATUS_CONTACT_NEWTON, res
 
@@ -344,9 +344,7 @@ def run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev):
         for m in range(nS):
             c = (1.0 + alpha) * wk.fS[m]
             if c != 0.0:
-                j = model.S[m]
-                for i in range(wk.col_lo[j], wk.col_hi[j]):
-                    wk.a1[i] += ops.AaccT[lvl, j, i] * c
+                column_axpy(ops.AaccT, lvl, model.S[m], c, wk.a1, wk.col_lo, wk.col_hi)
         for i in range(n):
             wk.u1[i] = wk.ut[i] + bh2 * wk.a1[i]
             wk.v1[i] = wk.vt[i] + gh * wk.a1[i]
@@ -399,8 +397,10 @@ def run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev):
             ev.sv[SS_OMEGA_DOT1] = ev.sv[SS_OMEGA_DOT] if free else 0.0
         time_functions(t0, om0, wk.c0, wk.cX0)
         time_functions(t0 + h, om1, wk.c1, wk.cX1)
+        nN = nSc  # the Newton set's size (``newton_size``)
         if na > 0:
             advance_currents(ev.amb_p, ev.amb_cur, ev.amb_cur1, ev.amb_ref, h, ev.iv[EI_MODE])
+            nN = newton_size(ev.amb_cur1, nSc, nS)
         if maneuver:
             ok, active = prepare_maneuver(lvl, t0, h)
             if not ok:
@@ -411,13 +411,13 @@ def run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev):
             band_ranges(model.offsets, ops.Cr, lvl, n, wk.op_rng, ops.Kr)
             wk.col_stamp[0] = lvl
             wk.col_stamp[1] = ops.epoch[lvl]
-        predictor(lvl, t0, h, active, free)
+        predictor(lvl, t0, h, active, free, nN)
         passes = 0
         spin_passes = 0
         # the spin's tolerance: its error times R_max h, a displacement, below the Newton's
         spin_tol = tol / (ev.par[EP_R_MAX] * h) if free else 0.0
         while True:
-            status, res = contact_newton(lvl, a1c, om1)
+            status, res = contact_newton(lvl, a1c, om1, nN)
             if status != STATUS_OK:
                 st.residual[0] = res
                 return status

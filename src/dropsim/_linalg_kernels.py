@@ -70,7 +70,9 @@ def dense_matvec_t_cols(AT, lvl, x, y, lo, hi):
     """``dense_matvec_t`` over the nonzero rows of each group of four columns
     (``column_ranges``): the terms left out are zeros, so every entry is the same sum, in
     the same order, to the last bit (a block-diagonal A, e.g. rotor and rings, costs its
-    blocks)."""
+    blocks). The row index is unsigned (``band_matvec2_neg``): with a signed one that
+    does not start at 0 numba compiles the negative-index wraparound into the loop, which
+    then does not vectorise (it ran at half the speed of the whole product, measured)."""
     n = y.size
     m = x.size
     for i in range(n):
@@ -83,16 +85,31 @@ def dense_matvec_t_cols(AT, lvl, x, y, lo, hi):
         x3 = x[j + 3]
         i0 = min(min(lo[j], lo[j + 1]), min(lo[j + 2], lo[j + 3]))
         i1 = max(max(hi[j], hi[j + 1]), max(hi[j + 2], hi[j + 3]))
-        for i in range(i0, i1):
-            y[i] = (
-                ((y[i] + AT[lvl, j, i] * x0) + AT[lvl, j + 1, i] * x1) + AT[lvl, j + 2, i] * x2
-            ) + AT[lvl, j + 3, i] * x3
+        if i1 > i0:
+            b = uint64(i0)
+            for q in range(uint64(i1 - i0)):
+                i = b + q
+                y[i] = (
+                    ((y[i] + AT[lvl, j, i] * x0) + AT[lvl, j + 1, i] * x1) + AT[lvl, j + 2, i] * x2
+                ) + AT[lvl, j + 3, i] * x3
         j += 4
     while j < m:
         xj = x[j]
-        for i in range(lo[j], hi[j]):
-            y[i] += AT[lvl, j, i] * xj
+        if hi[j] > lo[j]:
+            b = uint64(lo[j])
+            for q in range(uint64(hi[j] - lo[j])):
+                y[b + q] += AT[lvl, j, b + q] * xj
         j += 1
+
+
+@njit(cache=True, fastmath=False, inline="always")
+def column_axpy(AT, lvl, j, c, y, lo, hi):
+    """y += c A[:, j] over the nonzero rows lo[j] <= i < hi[j] of column j (unsigned index:
+    ``dense_matvec_t_cols``)."""
+    if hi[j] > lo[j]:
+        b = uint64(lo[j])
+        for q in range(uint64(hi[j] - lo[j])):
+            y[b + q] += AT[lvl, j, b + q] * c
 
 
 @njit(cache=True, fastmath=False, inline="always")
@@ -253,14 +270,16 @@ def solve_small(A, b, x):
 
 
 @njit(cache=True, fastmath=False, inline="always")
-def solve_sparse_columns(A, b, x, idx, Asub, bsub, xsub):
+def solve_sparse_columns(A, b, x, idx, Asub, bsub, xsub, n=-1):
     """Solve A x = b (A, b kept) where some columns of A are zero off the diagonal: their
     unknowns appear only in their own equation, so the dense solve runs on the other
     ("coupled") unknowns and these follow by one division each. For the contact Newton,
     a bearing out of contact has such columns (journal and ring DOFs: identity; ring speed:
     diagonal), so with one bearing in contact the dense system is 5 x 5, with none 0 x 0.
-    idx (n,) int64, Asub (n, n), bsub, xsub (n,) are work arrays. False if singular."""
-    n = b.size
+    idx (n,) int64, Asub (n, n), bsub, xsub (n,) are work arrays. ``n`` >= 0: the leading
+    n x n system only (default: all of b). False if singular."""
+    if n < 0:
+        n = b.size
     nc = 0
     for m in range(n):
         coupled = False
