@@ -30,6 +30,7 @@ from . import _hht_kernels as hk
 from . import _kernel_layout as lay
 from ._amb_kernels import AMB_FIELDS, amb_force
 from ._contact_kernels import all_bearing_forces
+from ._record_kernels import store_row
 from .errors import ConvergenceError
 from .kernel_problem import (
     EventInputs,
@@ -244,9 +245,19 @@ def integrate(
     st.counters[lay.CNT_G_EPOCH] = prob.ops.epoch[0]
     st.counters[lay.CNT_G_OLD_EPOCH] = -1
     st.counters[lay.CNT_REFACTORISATIONS] = prob.ops.epoch.max()
-    first = np.zeros((1, nb, lay.N_HISTORY_BEARING))
-    first[0, :, lay.HB_DELTA] = outb[:, lay.HB_DELTA]
-    first_extra = _event_row(ev, u0, spin, n, nb) if extra else np.zeros((1, 0))
+    # the t = 0 row, laid out by the kernel's own store_row (its Python: nothing to compile)
+    width = lay.history_width(n, nb, na, extra)
+    w = 1 + 2 * n + lay.N_HISTORY_BEARING * nb
+    row0 = np.zeros((1, width))
+    last0 = np.zeros((nb, 3))
+    last0[:, lay.HB_DELTA] = outb[:, lay.HB_DELTA]
+    store_row.py_func(
+        0.0, row0, np.zeros(lay.N_COUNTERS, np.int64), st.u, st.v, last0, np.zeros(nb), extra,
+        ev.cfg[lay.EC_SPIN_STATE] == 1, spin, ev.sv, ev.amb_out, ev.amb_cur, ev.amb_dofs,
+        ev.heat.copy(),
+    )  # fmt: skip
+    first = row0[:, 1 + 2 * n : w].reshape(1, nb, lay.N_HISTORY_BEARING)
+    first_extra = row0[:, w:]
     if sink is not None:  # the sink gets the whole history: the t = 0 row first
         sink(
             HistoryChunk(
@@ -258,7 +269,6 @@ def integrate(
             )
         )
     rows_per_chunk = chunk_steps // decimation + 1
-    width = lay.history_width(n, nb, na, extra)
     buffer = np.zeros((rows_per_chunk, width))
     kept: list[np.ndarray] = []
     last = np.zeros((0, width))
@@ -301,7 +311,6 @@ def integrate(
     cnt = {name: int(st.counters[i]) for i, name in enumerate(lay.COUNTER_FIELDS)}
     cnt["refactorisations"] = cnt["refactorisations"] - (levels + 1)  # the initial ones
     cnt["spin_passes"] = int(ev.iv[lay.EI_SPIN_PASSES])
-    w = 1 + 2 * n + lay.N_HISTORY_BEARING * nb
     return RawRun(
         t=np.concatenate([[0.0], hist[:, 0]]),
         u=np.vstack([u0, hist[:, 1 : 1 + n]]),
@@ -319,17 +328,6 @@ def integrate(
         event=ev if event is not None else None,
         stopped=status == lay.STATUS_STOPPED,
     )
-
-
-def _event_row(ev: lay.Event, u: np.ndarray, spin: float, n: int, nb: int) -> np.ndarray:
-    """The event columns of a history row at the start (the kernel's store_row layout)."""
-    cols = [spin]
-    for a in range(ev.amb_p.shape[0]):
-        d = ev.amb_dofs[a]
-        cols += [*ev.amb_out[a], *ev.amb_cur[a]]
-        cols += [u[d[lay.AD_Y]], u[d[lay.AD_Z]], u[d[lay.AD_SENSOR_Y]], u[d[lay.AD_SENSOR_Z]]]
-    cols += [0.0] * (lay.N_HISTORY_HEAT * nb)
-    return np.array(cols, dtype=float).reshape(1, -1)
 
 
 def step_options(sp: SolverParams) -> dict[str, Any]:
