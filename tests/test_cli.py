@@ -174,3 +174,30 @@ def test_envelope_speed_is_checked_before_it_names_the_sweep(tmp_path):
     assert proc.returncode == 2, proc.stderr
     assert "--speed-rpm 1e+300: must be a finite speed in [0, 1e+06] r/min" in proc.stderr
     assert not list(tmp_path.iterdir())
+
+
+def test_a_rejected_command_leaves_no_early_figure_worker(tmp_path, monkeypatch):
+    """drop, fly and replay start the figure worker before their imports
+    (figure_worker.start_early); a command rejected before any run (here in this process,
+    as a caller of the CLI from Python sees it) ends that worker at once."""
+    import os
+    import time
+
+    from typer.testing import CliRunner
+
+    from dropsim import figure_worker
+    from dropsim.cli import app
+
+    monkeypatch.setattr(figure_worker, "_cores", lambda: 2)  # a worker even where one core
+    runner = CliRunner()
+    for args in (
+        ["fly", "no_such_script.xml", "--out", str(tmp_path / "a")],  # fails before the run
+        ["drop", "--min-speed-rpm", "100", "--out", str(tmp_path / "b")],  # no --coast-down
+        ["drop", "--mu", "-1", "--out", str(tmp_path / "c")],  # refused by the checks
+    ):
+        t = time.perf_counter()
+        res = runner.invoke(app, args)
+        assert res.exit_code != 0 or res.exception is not None, args
+        assert time.perf_counter() - t < 30.0
+        assert figure_worker._EARLY is None, args
+        assert figure_worker.worker_pids(os.getpid()) == [], args

@@ -118,6 +118,19 @@ class FigureWorker:
             return None
         return [Path(p) for p in reply[1]]
 
+    def kill(self) -> None:
+        """End the worker now (no-op when it has ended)."""
+        proc = self._proc
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+        for fh in (proc.stdin, proc.stdout):
+            try:
+                if fh is not None:
+                    fh.close()
+            except OSError:
+                pass
+
     def stop(self) -> None:
         """End the worker (no-op when it has ended)."""
         proc = self._proc
@@ -156,11 +169,13 @@ def start_early() -> None:
 
 
 def discard_early() -> None:
-    """End the worker ``start_early`` launched if no run took it (the command failed)."""
+    """End the worker ``start_early`` launched if no run took it (the command failed): at
+    once, it has nothing to finish (waiting for it to read the end of its pipe would wait
+    for its matplotlib import, 0.5-0.9 s of a rejected command)."""
     global _EARLY
     early, _EARLY = _EARLY, None
     if early is not None:
-        early.stop()
+        early.kill()
 
 
 # ----------------------------------------------------------------------------- worker side

@@ -58,7 +58,14 @@ def _own_process() -> bool:
             and getattr(top, "main", None) is main
         )
     others = [t for t in threading.enumerate() if t is not threading.main_thread()]
-    return mine and all(t.daemon for t in others) and hasattr(os, "_exit")
+    return mine and all(_cuttable(t) for t in others) and hasattr(os, "_exit")
+
+
+def _cuttable(t: threading.Thread) -> bool:
+    """Whether exiting may cut thread ``t`` short: a daemon, or the manager thread of a
+    process pool left joining its workers after its last outcome (``parallel``'s pools do
+    not wait for them; they die with this process)."""
+    return t.daemon or type(t).__name__ == "_ExecutorManagerThread"
 
 
 def _exit_now(code: object) -> None:

@@ -3,8 +3,10 @@
 
 from __future__ import annotations
 
+import functools
+from collections.abc import Callable
 from pathlib import Path
-from typing import Annotated
+from typing import Annotated, Any
 
 import typer
 
@@ -126,22 +128,30 @@ def _drop_motion(maneuver, nz, roll_rate, yaw_rate, pitch_rate, lateral_g):
     return FixedBase()
 
 
-def _run(case, out: Path | None, kind: str, overwrite: bool, figures: bool) -> None:
-    """Check, resolve, solve, write and print one case (drop, fly, replay)."""
-    try:
-        _run_case(case, out, kind, overwrite, figures)
-    finally:
-        discard_early()  # a figure worker started for a run that failed before drawing
-
-
 def _figures_early(figures: bool) -> None:
     """With figures: the figure worker starts importing matplotlib now, while this command
-    imports the solver and loads its kernels (``figure_worker.start_early``)."""
+    imports the solver and loads its kernels (``figure_worker.start_early``). The command
+    is wrapped in ``_ends_early_worker``."""
     if figures:
         start_early()
 
 
-def _run_case(case, out: Path | None, kind: str, overwrite: bool, figures: bool) -> None:
+def _ends_early_worker(command: Callable[..., None]) -> Callable[..., None]:
+    """``command`` ends the figure worker it started early if no run took it, whatever it
+    raised (a bad option, a missing script, a failed flight)."""
+
+    @functools.wraps(command)
+    def wrapper(*args: Any, **kwargs: Any) -> None:
+        try:
+            command(*args, **kwargs)
+        finally:
+            discard_early()
+
+    return wrapper
+
+
+def _run(case, out: Path | None, kind: str, overwrite: bool, figures: bool) -> None:
+    """Check, resolve, solve, write and print one case (drop, fly, replay)."""
     from ..pipeline import Progress, run_drop
 
     _checked(case)
@@ -198,6 +208,7 @@ def _run_case(case, out: Path | None, kind: str, overwrite: bool, figures: bool)
 
 
 @app.command()
+@_ends_early_worker
 def drop(
     params: ParamsOpt = None,
     rotor: RotorOpt = None,
@@ -273,6 +284,7 @@ def drop(
 
 
 @app.command()
+@_ends_early_worker
 def fly(
     script: Annotated[
         str, typer.Argument(help="JSBSim script: a shipped name (turn_3g.xml) or a path.")
@@ -369,6 +381,7 @@ def fly(
 
 
 @app.command()
+@_ends_early_worker
 def replay(
     file: Annotated[
         Path, typer.Argument(help="Recorded flight: canonical CSV/Parquet or JSBSim CSV.")
