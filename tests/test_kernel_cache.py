@@ -114,6 +114,7 @@ def test_lean_loading_gives_numbas_results_bit_for_bit_without_the_refresh():
     same numbers to the last bit as numba's own loading, on the fixed base, under a
     maneuver and through the AMB failure and coast-down; and the refresh (the import of
     numba's lowering, e.g. numba.np.arraymath) is really skipped."""
+    import os
     import subprocess
     import sys
 
@@ -123,8 +124,11 @@ def test_lean_loading_gives_numbas_results_bit_for_bit_without_the_refresh():
         pytest.skip("lean loading is off for this numba version (LEAN_NUMBA)")
     _driver("1")  # warms numba's cache (compiles on a fresh one: the refresh is then needed)
     lean, refreshed = _driver("1")
-    if refreshed:
-        pytest.skip("numba's cache was not used (not writable here): nothing loaded lean")
+    cache = Path(kc.__file__).parent / "__pycache__"
+    writable = not os.environ.get("NUMBA_CACHE_DIR") and os.access(cache, os.W_OK)
+    if refreshed and not writable:
+        pytest.skip("numba's cache is not writable here: nothing can load lean")
+    assert not refreshed, "a warm cache loaded numba's slow way (or compiled again)"
     standard, standard_refreshed = _driver("0")
     assert standard_refreshed  # numba's own loading imports its lowering
     assert lean == standard
