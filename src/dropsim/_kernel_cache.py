@@ -115,3 +115,17 @@ def lean_loading() -> bool:
     load_overload._dropsim_lean = True  # type: ignore[attr-defined]  # marks the install
     setattr(caching.Cache, "load_overload", load_overload)  # noqa: B010  (mypy: a method)
     return True
+
+
+#: ``_nrt=False``: compile without numba's reference counting (the HHT loop, which
+#: allocates nothing and only borrows its arrays: ``_hht_kernels``). A private numba option,
+#: looked up in numba's table of options: where numba lacks it the loop compiles with
+#: counting (slower, the same numbers) instead of failing at the first drop.
+NO_REFCOUNT: dict[str, Any] = {}
+try:
+    from numba.core.options import DefaultOptions as _numba_options
+
+    if "_nrt" in vars(_numba_options):
+        NO_REFCOUNT = {"_nrt": False}
+except ImportError:  # no numba, or its options table moved
+    pass
