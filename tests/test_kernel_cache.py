@@ -159,3 +159,16 @@ def test_every_kernel_module_installs_lean_loading_on_import():
     with_kernels = [m for m, s in mods.items() if "@njit" in s]
     assert with_kernels and installs
     assert [m for m in with_kernels if not covered(m)] == []
+
+
+def test_the_package_import_loads_no_numba():
+    """``import dropsim`` (done by every command, ``--help`` and the figure worker) clears a
+    stale kernel cache but imports neither numba nor matplotlib: numba costs 0.2-0.5 s and
+    is imported by the kernel modules, when a drop needs them."""
+    import subprocess
+    import sys
+
+    probe = "import sys, dropsim; print(sorted({'numba', 'matplotlib'} & set(sys.modules)))"
+    out = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True)
+    assert out.returncode == 0, out.stderr
+    assert out.stdout.strip() == "[]"

@@ -30,7 +30,7 @@ state (``_record_kernels.snapshot``); every ``decimation``-th step is stored
 numba's cache keys the loop on this file alone; ``dropsim._kernel_cache`` clears it at import
 when any kernel source changed.
 
-The loop is compiled without numba's reference counting (``_kernel_cache.NO_REFCOUNT``): it
+The loop is compiled without numba's reference counting (``_kernel_cache.no_refcount``): it
 allocates nothing (an allocation would not compile), only borrows its tuples' arrays, and
 counting cost an atomic increment and decrement per array handed to an inlined building
 block, a third of the step (6.6 -> 4.6 us after a power loss, 2.0 -> 1.4 on the fixed base).
@@ -64,7 +64,7 @@ from ._event_kernels import (
     spin_rate,
     unbalance_functions,
 )
-from ._kernel_cache import NO_REFCOUNT
+from ._kernel_cache import no_refcount
 from ._kernel_layout import (
     CC_FIRST,
     CC_STEPS,
@@ -132,7 +132,7 @@ def run_chunk(n_steps, model, sched, settings, ops, st, out, wk):
     run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev)
 
 
-@njit(cache=True, fastmath=False, **NO_REFCOUNT)
+@njit(cache=True, fastmath=False, **no_refcount())
 def run_event_chunk(n_steps, model, sched, settings, ops, st, out, wk, ev):
     """Advance the solution by ``n_steps`` base steps of dts[0] (module docstring). Stops at
     the first base step that fails at every sub-step level: counters[CNT_STATUS] and

@@ -117,15 +117,14 @@ def lean_loading() -> bool:
     return True
 
 
-#: ``_nrt=False``: compile without numba's reference counting (the HHT loop, which
-#: allocates nothing and only borrows its arrays: ``_hht_kernels``). A private numba option,
-#: looked up in numba's table of options: where numba lacks it the loop compiles with
-#: counting (slower, the same numbers) instead of failing at the first drop.
-NO_REFCOUNT: dict[str, Any] = {}
-try:
-    from numba.core.options import DefaultOptions as _numba_options
-
-    if "_nrt" in vars(_numba_options):
-        NO_REFCOUNT = {"_nrt": False}
-except ImportError:  # no numba, or its options table moved
-    pass
+def no_refcount() -> dict[str, Any]:
+    """``{"_nrt": False}``: compile without numba's reference counting (the HHT loop, which
+    allocates nothing and only borrows its arrays: ``_hht_kernels``). A private numba option,
+    looked up in numba's table of options: where numba lacks it, ``{}``, and the loop compiles
+    with counting (slower, the same numbers) instead of failing at the first drop. Called by
+    the kernel modules (numba is imported there, not at the package's import)."""
+    try:
+        from numba.core.options import DefaultOptions
+    except ImportError:  # numba's options table moved
+        return {}
+    return {"_nrt": False} if "_nrt" in vars(DefaultOptions) else {}
