@@ -28,7 +28,7 @@ Solving a drop
 ``kernel_problem``      the kernel's inputs and outputs: banded matrices, HHT operators, rows
 ``_kernels``            the numba kernels' index and re-exports (conventions in its docstring)
 ``_kernel_layout``      the one table of names for the arrays crossing the numba boundary
-``_kernel_cache``       numba's cache of the kernels: cleared when a kernel source changed, loaded lean
+``_kernel_cache``       numba's kernel cache: cleared when a kernel source changed, loaded lean
 ``_contact_kernels``    numba: contact force and its analytic tangent (Eqs. 3-6)
 ``_linalg_kernels``     numba: banded and dense products, LU inverse, small dense solve
 ``_operator_kernels``   numba: the HHT operators of one sub-step level, refactored on drift
