@@ -120,38 +120,35 @@ class FigureWorker:
 
     def kill(self) -> None:
         """End the worker now (no-op when it has ended)."""
-        proc = self._proc
-        if proc.poll() is None:
-            proc.kill()
-            proc.wait()
-        for fh in (proc.stdin, proc.stdout):
-            try:
-                if fh is not None:
-                    fh.close()
-            except OSError:
-                pass
+        self._end(wait_s=0.0)
 
     def stop(self) -> None:
-        """End the worker (no-op when it has ended)."""
+        """End the worker: the end of its pipe, then up to 2 s to exit before it is killed
+        (no-op when it has ended)."""
+        self._end(wait_s=2.0)
+
+    def _end(self, wait_s: float) -> None:
         proc = self._proc
         if proc.poll() is None:
-            for fh in (proc.stdin,):
+            if wait_s > 0:
+                _close(proc.stdin)  # end of file: the worker returns
                 try:
-                    if fh is not None:
-                        fh.close()
-                except OSError:
+                    proc.wait(timeout=wait_s)
+                except subprocess.TimeoutExpired:
                     pass
-            try:
-                proc.wait(timeout=2.0)
-            except subprocess.TimeoutExpired:
+            if proc.poll() is None:
                 proc.kill()
                 proc.wait()
-        for fh in (proc.stdin, proc.stdout):
-            try:
-                if fh is not None:
-                    fh.close()
-            except OSError:
-                pass
+        _close(proc.stdin)
+        _close(proc.stdout)
+
+
+def _close(fh: Any) -> None:
+    try:
+        if fh is not None:
+            fh.close()
+    except OSError:
+        pass
 
 
 #: the worker ``start_early`` launched, until a run takes it (``FigureWorker.start``)

@@ -162,7 +162,6 @@ class PoolRunner(Runner):
 
     def as_completed(self, fn, items, progress=None):
         from concurrent.futures import as_completed as futures_done
-        from concurrent.futures.process import BrokenProcessPool
 
         items = list(items)
         if not items:
@@ -176,16 +175,7 @@ class PoolRunner(Runner):
             futs = {ex.submit(fn, item): i for i, item in enumerate(items)}
             for n, fut in enumerate(futures_done(futs), start=1):
                 i = futs[fut]
-                try:
-                    o = Outcome(i, items[i], fut.result())
-                except BrokenProcessPool:
-                    raise WorkerLost(
-                        "a worker process died (out of memory, killed, or it could not start: "
-                        "a script that uses a process pool needs "
-                        "`if __name__ == '__main__':`)"
-                    ) from None
-                except Exception as exc:  # fn raised, or its result could not be pickled
-                    o = Outcome(i, items[i], error=exc)
+                o = _outcome(i, items[i], fut.result)
                 if progress is not None:
                     progress(n, len(items))
                 yield o
@@ -204,18 +194,8 @@ class PoolRunner(Runner):
         nxt = n = 0
         done = False
 
-        lost = WorkerLost(
-            "a worker process died (out of memory, killed, or it could not start: a script "
-            "that uses a process pool needs `if __name__ == '__main__':`)"
-        )
-
         def outcome(i: int, run: Callable[[], Any]) -> Outcome:
-            try:
-                return Outcome(i, items[i], run())
-            except BrokenProcessPool:
-                raise lost from None
-            except Exception as exc:  # fn raised, or its result could not be pickled
-                return Outcome(i, items[i], error=exc)
+            return _outcome(i, items[i], run)
 
         try:
             while n < len(items):
@@ -225,7 +205,7 @@ class PoolRunner(Runner):
                     try:
                         futs[ex.submit(fn, items[nxt])] = nxt
                     except BrokenProcessPool:  # a worker died since the last check
-                        raise lost from None
+                        raise WorkerLost(LOST) from None
                     nxt += 1
                 ready = [f for f in futs if f.done()]
                 if ready:
@@ -244,6 +224,26 @@ class PoolRunner(Runner):
             done = True
         finally:
             _shut(ex, done)
+
+
+#: why a local pool ended before its items did
+LOST = (
+    "a worker process died (out of memory, killed, or it could not start: a script that uses "
+    "a process pool needs `if __name__ == '__main__':`)"
+)
+
+
+def _outcome(i: int, item: Any, run: Callable[[], Any]) -> Outcome:
+    """Item ``i``'s outcome from ``run()`` (its result, or the exception it raised: fn
+    raised, or its result could not be pickled); a dead worker ends the run (WorkerLost)."""
+    from concurrent.futures.process import BrokenProcessPool
+
+    try:
+        return Outcome(i, item, run())
+    except BrokenProcessPool:
+        raise WorkerLost(LOST) from None
+    except Exception as exc:
+        return Outcome(i, item, error=exc)
 
 
 def _shut(ex: Any, done: bool) -> None:
