@@ -160,7 +160,9 @@ def _band2(offsets, B1, B2, x1, x2, y):
 
 @njit(cache=False)
 def _dense(AT, x, y):
-    lk.dense_matvec_t(AT, 0, x, y)
+    """Every term of every column (lo = 0, hi = n): the full product."""
+    n = AT.shape[2]
+    lk.dense_matvec_t_cols(AT, 0, x, y, np.zeros(n, np.int64), np.full(n, n, np.int64))
 
 
 @njit(cache=False)

@@ -230,6 +230,20 @@ LANDED = {
 }  # fmt: skip
 
 
+def _assert_matches(r, ref: dict) -> None:
+    """Per bearing peak Fn to 1e-7 relative, its time to 1e-12 s, penetration and the final
+    journal and ring displacements to 1e-10 m, contact counts exactly, final ring speeds to
+    1e-7 relative."""
+    S = r.system.contact_dofs
+    np.testing.assert_allclose(r.peaks[:, 0], ref["Fn"], rtol=1e-7)
+    np.testing.assert_allclose(r.peaks[:, 1], ref["t_Fn"], rtol=0, atol=1e-12)
+    np.testing.assert_allclose(r.peaks[:, 2], ref["delta"], rtol=0, atol=1e-10)
+    assert r.contact_steps.tolist() == list(ref["contact_steps"])
+    assert r.first_contact_step.tolist() == list(ref["first_contact"])
+    np.testing.assert_allclose(r.u[-1][S[:, :4]], ref["u"], rtol=0, atol=1e-10)
+    np.testing.assert_allclose(r.v[-1][S[:, 4]], ref["ring_speed"], rtol=1e-7)
+
+
 @pytest.mark.parametrize("case", sorted(LANDED))
 def test_results_match_the_landed_solver(baseline, case):
     """Same discrete equations, different order of operations (acceleration form, banded
@@ -241,15 +255,8 @@ def test_results_match_the_landed_solver(baseline, case):
     p = baseline.replace(**{"solver.duration_s": 0.012})
     prof = synthetic_profile(0.012) if case == "time-varying" else None
     r = simulate(p, prof)
-    S = r.system.contact_dofs
-    np.testing.assert_allclose(r.peaks[:, 0], ref["Fn"], rtol=1e-7)
-    np.testing.assert_allclose(r.peaks[:, 1], ref["t_Fn"], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(r.peaks[:, 2], ref["delta"], rtol=0, atol=1e-10)
-    assert r.contact_steps.tolist() == list(ref["contact_steps"])
-    assert r.first_contact_step.tolist() == list(ref["first_contact"])
     assert r.t[-1] == pytest.approx(0.012, abs=1e-15)
-    np.testing.assert_allclose(r.u[-1][S[:, :4]], ref["u"], rtol=0, atol=1e-10)
-    np.testing.assert_allclose(r.v[-1][S[:, 4]], ref["ring_speed"], rtol=1e-7)
+    _assert_matches(r, ref)
 
 
 # The whole event (levitated on the AMBs under the synthetic maneuver, power loss at 2 ms,
@@ -286,14 +293,7 @@ def test_event_results_match_the_solver_before_its_speed_work(baseline):
     p = baseline.replace(**{"solver.duration_s": 0.02})
     ev = EventOptions(amb=True, fail_at_s=0.002, coast_down=True)
     r = simulate(p, synthetic_profile(0.02), event=ev)
-    S = r.system.contact_dofs
-    np.testing.assert_allclose(r.peaks[:, 0], ref["Fn"], rtol=1e-7)
-    np.testing.assert_allclose(r.peaks[:, 1], ref["t_Fn"], rtol=0, atol=1e-12)
-    np.testing.assert_allclose(r.peaks[:, 2], ref["delta"], rtol=0, atol=1e-10)
-    assert r.contact_steps.tolist() == list(ref["contact_steps"])
-    assert r.first_contact_step.tolist() == list(ref["first_contact"])
-    np.testing.assert_allclose(r.u[-1][S[:, :4]], ref["u"], rtol=0, atol=1e-10)
-    np.testing.assert_allclose(r.v[-1][S[:, 4]], ref["ring_speed"], rtol=1e-7)
+    _assert_matches(r, ref)
     assert r.event["rotor_speed"]["final_rad_s"] == pytest.approx(ref["rotor_speed"], rel=1e-7)
     heat = [b["friction_J"] for b in r.event["energy"]["bearings"]]
     np.testing.assert_allclose(heat, ref["friction_J"], rtol=1e-7)

@@ -23,32 +23,6 @@ lean_loading()  # numba loads the cached kernels without its compiler's refresh
 
 
 @njit(cache=True, fastmath=False, inline="always")
-def dense_matvec_t(AT, lvl, x, y):
-    """y = A x for A given transposed per level (AT[lvl, j, i] = A[i, j], rows contiguous):
-    columns of A added four at a time, each entry summed in column order."""
-    n = y.size
-    m = x.size
-    for i in range(n):
-        y[i] = 0.0
-    j = 0
-    while j + 4 <= m:
-        x0 = x[j]
-        x1 = x[j + 1]
-        x2 = x[j + 2]
-        x3 = x[j + 3]
-        for i in range(n):
-            y[i] = (
-                ((y[i] + AT[lvl, j, i] * x0) + AT[lvl, j + 1, i] * x1) + AT[lvl, j + 2, i] * x2
-            ) + AT[lvl, j + 3, i] * x3
-        j += 4
-    while j < m:
-        xj = x[j]
-        for i in range(n):
-            y[i] += AT[lvl, j, i] * xj
-        j += 1
-
-
-@njit(cache=True, fastmath=False, inline="always")
 def column_ranges(AT, lvl, lo, hi):
     """Rows lo[j] <= i < hi[j] holding the nonzeros of column j of A (AT[lvl, j, i] =
     A[i, j]; lo = hi = 0 for a zero column): the products below skip the zeros outside."""
@@ -67,12 +41,14 @@ def column_ranges(AT, lvl, lo, hi):
 
 @njit(cache=True, fastmath=False, inline="always")
 def dense_matvec_t_cols(AT, lvl, x, y, lo, hi):
-    """``dense_matvec_t`` over the nonzero rows of each group of four columns
-    (``column_ranges``): the terms left out are zeros, so every entry is the same sum, in
-    the same order, to the last bit (a block-diagonal A, e.g. rotor and rings, costs its
-    blocks). The row index is unsigned (``band_matvec2_neg``): with a signed one that
-    does not start at 0 numba compiles the negative-index wraparound into the loop, which
-    then does not vectorise (it ran at half the speed of the whole product, measured)."""
+    """y = A x for A given transposed per level (AT[lvl, j, i] = A[i, j], rows contiguous),
+    columns added four at a time, each entry summed in column order, over the nonzero rows
+    of each group of four columns (``column_ranges``; lo = 0, hi = n gives every row): the
+    terms left out are zeros, so every entry is the same sum, in the same order, to the last
+    bit (a block-diagonal A, e.g. rotor and rings, costs its blocks). The row index is
+    unsigned (``band_matvec2_neg``): with a signed one that does not start at 0 numba
+    compiles the negative-index wraparound into the loop, which then does not vectorise (it
+    ran at half the speed of the whole product, measured)."""
     n = y.size
     m = x.size
     for i in range(n):
