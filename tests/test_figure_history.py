@@ -96,34 +96,29 @@ def test_a_constant_speed_run_has_no_rolling_trace(system):
     assert stream.final.rotor_speed_rad_s == system.params.rotor.spin_rad_s
 
 
-def test_the_ring_panel_draws_the_falling_rolling_speed(system):
+def _rolling_lines(h) -> list[np.ndarray]:
+    """The y data of the ring-speed panel's dotted rolling-speed lines, one per bearing."""
     import matplotlib
 
     matplotlib.use("Agg")
     from dropsim.plots.drop import ring_speed_history
 
-    omega = 1000.0 - 500.0 * np.arange(400) * 1e-3
-    h, _ = _figures(system, 400, omega)
     ax = ring_speed_history(h)
     dotted = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
     assert len(dotted) == 2
-    for b, ln in enumerate(dotted):
-        y = np.asarray(ln.get_ydata(), dtype=float)
+    return [np.asarray(ln.get_ydata(), dtype=float) for ln in dotted]
+
+
+def test_the_ring_panel_draws_the_falling_rolling_speed(system):
+    omega = 1000.0 - 500.0 * np.arange(400) * 1e-3
+    h, _ = _figures(system, 400, omega)
+    for b, y in enumerate(_rolling_lines(h)):
         assert y[0] == pytest.approx(1000.0 * RHO[b]) and y[-1] == pytest.approx(omega[-1] * RHO[b])
 
 
 def test_the_ring_panel_draws_a_reversed_spin_below_zero(reversed_system):
     """A constant-speed run spinning about -x_B: the dotted rolling lines lie at
     -Omega R_j / R_ring, on the side of its (negative) ring speeds."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    from dropsim.plots.drop import ring_speed_history
-
     h, _ = _figures(reversed_system, 100, None)
-    ax = ring_speed_history(h)
-    dotted = [ln for ln in ax.get_lines() if ln.get_linestyle() == ":"]
-    assert len(dotted) == 2
-    for b, ln in enumerate(dotted):
-        y = np.asarray(ln.get_ydata(), dtype=float)
+    for b, y in enumerate(_rolling_lines(h)):
         np.testing.assert_allclose(y, -18000.0 * np.pi / 30.0 * RHO[b], rtol=1e-15)
